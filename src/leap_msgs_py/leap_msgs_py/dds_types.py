@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.types import array, float32, float64, int8, int32, sequence, uint8, uint32
 
+from leap_msgs_py import cdr_codec
+
 
 def _zeros(n):
     return field(default_factory=lambda: [0.0] * n)
@@ -237,3 +239,6 @@ ALL_TYPES = [Time, Duration, Header, String, Bool, Float64, Vector3, Point, Quat
              Vector3Stamped, PointStamped, Pose, PoseStamped, PoseWithCovariance, Twist,
              TwistWithCovariance, Transform, TransformStamped, Imu, JointState, Joy, BatteryState,
              Odometry, Path, Clock, KeyValue, DiagnosticStatus, DiagnosticArray, TFMessage]
+
+# Cyclone's interpreted (de)serializer costs ~60 µs per Imu; generated codecs give the same bytes.
+cdr_codec.install(ALL_TYPES)
