@@ -5,7 +5,7 @@ self_righting_controller:
     max_attempts: 3                     # failed attempts before righting_failed (-> fallen)
     flip_speed: 3.1                     # m/s forward before braking (first attempt, wide base)
     flip_speed_narrow: 3.45             # m/s likewise on the narrow base (it vaults less far)
-    speed_step: 0.3                     # m/s added per retry after a short vault (half taken off after an uncaught one)
+    speed_step: 0.3                     # m/s added per retry after a vault short of the catch (half taken off after one past upright)
     flip_accel: 3.0                     # m/s^2 speed ramp while rolling up (~1.6 m run-up)
     roll_timeout: 3.0                   # s
     brake_timeout: 1.5                  # s in brake without tipping up -> failed attempt
@@ -25,9 +25,10 @@ self_righting_controller:
     righted_wheel_speed: 30.0           # ... and both wheels below this (rad/s, momentum left to balance) ...
     righted_dwell: 0.3                  # ... for this long (s) ...
     righted_estimate_agreement_deg: 1.0 # ... with the estimator's tilt this close to ours
+    level_on_wheels: true               # lying still on both wheels: body y (axle midline) level by geometry, not the accelerometer
     level_time: 0.1                     # s: own attitude levelled on the accelerometer, still and settling
     attitude_blend_time: 0.5            # s: own (gyro) attitude pulled toward the estimate, standing ...
-    attitude_blend_within_deg: 3.0      # ... once the estimate is back within this of it
+    attitude_blend_within_deg: 5.0      # ... once the estimate is back within this of it
     still_rate: 0.3                     # rad/s: "still" while settling or after a failed attempt
     still_time: 0.3                     # s
     settle_timeout: 2.0                 # s: start rolling anyway (on its side), else a failed attempt

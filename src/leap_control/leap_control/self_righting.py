@@ -75,8 +75,12 @@ class SelfRightingConfig:
     righted_dwell: float = 0.3       # ... for this long (s) ...
     righted_estimate_agreement_deg: float = 1.0  # ... with the estimator's tilt this close to ours
     level_time: float = 0.1          # s: own attitude levelled on the accelerometer, still and settling
+    level_on_wheels: bool = True     # lying still on a side, body y (the axle midline) is level:
+                                     # both wheels rest on the ground. Taken from the geometry
+                                     # rather than the accelerometer, whose bias (20 mg) would
+                                     # tilt it by ~1 deg, a roll error at the catch.
     attitude_blend_time: float = 0.5  # s: own (gyro) attitude pulled toward the estimate, standing ...
-    attitude_blend_within_deg: float = 3.0  # ... once the estimate is back within this of it
+    attitude_blend_within_deg: float = 5.0  # ... once the estimate is back within this of it
     still_rate: float = 0.3          # rad/s: "still" while settling or after a failed attempt
     still_time: float = 0.3          # s
     settle_timeout: float = 2.0      # s: start rolling anyway (on its side), else a failed attempt
@@ -105,6 +109,17 @@ class SelfRightingConfig:
 def tilt_of(rot):
     """Angle (rad) between body z (foot -> body) and world up."""
     return math.acos(max(-1.0, min(1.0, float(rot[2, 2]))))
+
+
+def axle_level(accel):
+    """The specific force lying still on both wheels, with its body-y part (the accelerometer's
+    bias there: the axle midline is level) removed, its magnitude kept."""
+    f = np.asarray(accel, float)
+    xz = np.array([f[0], 0.0, f[2]])
+    norm = float(np.linalg.norm(xz))
+    if norm < 1e-6 or not math.isfinite(norm):
+        return f
+    return xz * (float(np.linalg.norm(f)) / norm)
 
 
 class SelfRighting:
@@ -167,11 +182,14 @@ class SelfRighting:
         return base + self.speed_offset
 
     def _fail_attempt(self, t):
-        """Retry faster if the vault fell short of upright, slower (half a step) if it got there
-        but could not be caught (too much energy)."""
+        """Retry faster if the vault never reached the catch tilt, slower (half a step) if it got
+        to upright but could not be held (too much energy), at the same speed if it was caught
+        and lost on the way up (the catch, not the vault, failed)."""
         self.attempt += 1
-        reached = self.closest_tilt < self.cfg.righted_tilt_deg
-        self.speed_offset += -0.5 * self.cfg.speed_step if reached else self.cfg.speed_step
+        if self.closest_tilt < self.cfg.righted_tilt_deg:        # got to upright: too much energy
+            self.speed_offset -= 0.5 * self.cfg.speed_step
+        elif self.closest_tilt > self.cfg.catch_tilt_deg:        # never reached the catch: too little
+            self.speed_offset += self.cfg.speed_step
         self.closest_tilt = 180.0
         if self.attempt >= self.cfg.max_attempts:
             self._enter("failed", t)
@@ -228,6 +246,8 @@ class SelfRighting:
         elif self.phase in ("settle", "failed"):
             still = float(np.linalg.norm(gyro)) < self.cfg.still_rate
             tau = self.cfg.level_time if still else 1e9
+            if still and self.cfg.level_on_wheels and lying_side(rot):
+                accel = axle_level(accel)
             quaternion = self.attitude.level(dt, gyro, accel, tau)
             rot = rotation_from_quaternion(quaternion)
         else:
