@@ -9,9 +9,10 @@ the quaternion stays normalised and the covariance stays a 6x6 in a flat space (
 (specific force / g, in base_link) corrects roll and pitch through ``h(x) = R^T e_z``. Yaw is
 integrated and unobservable; its variance is capped at ``yaw_variance_max``.
 
-Two evaluation paths give the same numbers: ``vectorized=True`` (default) evaluates all sigma
-points in one numpy call; ``vectorized=False`` is plain filterpy use, one ``fx``/``hx`` call per
-sigma point (kept for the benchmark and for tests that check the two agree).
+Two evaluation paths give the same numbers: ``vectorized=True`` (default) runs the specialised
+predict/update of ``ukf_fast`` (all sigma points in a few whole-array calls); ``vectorized=False``
+is plain filterpy use, one ``fx``/``hx`` call per sigma point (kept for the benchmark and for tests
+that check the two agree).
 """
 import dataclasses
 import math
@@ -22,6 +23,7 @@ from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 
 from leap_estimation import quat
 from leap_estimation.attitude_checks import InputChecks, StillCalibration
+from leap_estimation.ukf_fast import FastMerwe, FastUKF
 
 _MASK_BIAS = np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0])
 
@@ -83,59 +85,6 @@ def _hx_points(sigmas, q_ref):
     return quat.up_in_body_scaled(sigmas[..., :3] @ (0.5 * m[:, :3].T) + m[:, 3])
 
 
-def _inv3(m):
-    """Inverse of a 3x3 matrix by cofactors (faster than LAPACK for one small matrix)."""
-    (a, b, c), (d, e, f), (g, h, i) = m.tolist()
-    A, B, C = e * i - f * h, f * g - d * i, d * h - e * g
-    det = a * A + b * B + c * C
-    if det == 0.0 or not math.isfinite(det):
-        raise np.linalg.LinAlgError("singular innovation covariance")
-    k = 1.0 / det
-    return np.array([[A * k, (c * h - b * i) * k, (b * f - c * e) * k],
-                     [B * k, (a * i - c * g) * k, (c * d - a * f) * k],
-                     [C * k, (b * g - a * h) * k, (a * e - b * d) * k]])
-
-
-class _VectorizedUKF(UnscentedKalmanFilter):
-    """filterpy's UKF, its predict/update written as whole-array numpy on all sigma points.
-
-    Same equations as filterpy's (unscented transform, cross variance, gain), no per-point loop.
-    """
-
-    def predict(self, dt=None, UT=None, fx=None, **fx_args):
-        sigmas = _fx_points(self.points_fn.sigma_points(self.x, self.P), dt, **fx_args)
-        x = self.Wm @ sigmas
-        y = sigmas - x
-        self.P = (y.T * self.Wc) @ y + self.Q
-        self.x = x
-        self.sigmas_f = self.points_fn.sigma_points(self.x, self.P)
-        self.x_prior, self.P_prior = self.x, self.P
-
-    def update(self, z, R=None, UT=None, hx=None, **hx_args):
-        sigmas_h = _hx_points(self.sigmas_f, **hx_args)
-        zp = self.Wm @ sigmas_h
-        dz = sigmas_h - zp
-        dzw = dz.T * self.Wc
-        self.S = dzw @ dz + R
-        self.SI = _inv3(self.S)
-        self.K = (dzw @ (self.sigmas_f - self.x)).T @ self.SI
-        self.y = z - zp
-        self.x = self.x + self.K @ self.y
-        self.P = self.P - self.K @ self.S @ self.K.T
-        self.x_post, self.P_post = self.x, self.P
-
-
-class _FastMerwe(MerweScaledSigmaPoints):
-    """Merwe scaled sigma points: x + [0; U; -U] in one matrix product, U = chol(c P)^T."""
-
-    def __init__(self, n, alpha, beta, kappa):
-        super().__init__(n, alpha, beta, kappa)
-        self._spread = np.vstack([np.zeros(n), np.eye(n), -np.eye(n)]) * math.sqrt(alpha ** 2 * (n + kappa))
-
-    def sigma_points(self, x, P):
-        return x + self._spread @ np.linalg.cholesky(P).T
-
-
 class AttitudeUKF:
     """Attitude (world <- base_link) and gyro bias from gyro + accelerometer samples.
 
@@ -156,8 +105,7 @@ class AttitudeUKF:
         self._g_sum, self._g_n, self._g_t0 = None, 0, None
         self.p = p = dataclasses.replace(p, gravity=9.81) if self.gravity_learning else p
         self.vectorized = vectorized
-        cls, pts = (_VectorizedUKF, _FastMerwe) if vectorized else (UnscentedKalmanFilter,
-                                                                      MerweScaledSigmaPoints)
+        cls, pts = (FastUKF, FastMerwe) if vectorized else (UnscentedKalmanFilter, MerweScaledSigmaPoints)
         points = pts(6, alpha=p.alpha, beta=p.beta, kappa=p.kappa)
         self.ukf = cls(dim_x=6, dim_z=3, dt=0.002, hx=_hx_points, fx=_fx_points, points=points)
         self.checks = InputChecks(p)
@@ -298,7 +246,10 @@ class AttitudeUKF:
         w = [0.5 * (a + b) for a, b in zip(prev, gyro)]     # trapezoidal: rate over the interval
         bx, by, bz = ukf.x[3:].tolist()
         q_next = quat.mul1(self.q_ref, quat.exp1((w[0] - bx) * dt, (w[1] - by) * dt, (w[2] - bz) * dt))
-        ukf.predict(dt, q_ref=np.array(self.q_ref), q_ref_next=np.array(q_next), omega=np.array(w))
+        if self.vectorized:
+            ukf.predict(dt, q_ref=self.q_ref, q_ref_next=q_next, omega=w)
+        else:
+            ukf.predict(dt, q_ref=np.array(self.q_ref), q_ref_next=np.array(q_next), omega=np.array(w))
         self.q_ref = q_next
         if ukf.P[2, 2] > self.p.yaw_variance_max:
             s = math.sqrt(self.p.yaw_variance_max / ukf.P[2, 2])
@@ -373,8 +324,11 @@ class AttitudeUKF:
             return
         var = ((sigma / p.gravity) ** 2 + p.accel_dynamic_rel ** 2
                + self._rotation_variance(compensated)) * weight
-        z = np.array(accel) * (1.0 / p.gravity)
-        self.ukf.update(z, R=_EYE3 * var, q_ref=np.array(self.q_ref))
+        k = 1.0 / p.gravity
+        if self.vectorized:         # R: the isotropic variance, z: floats
+            self.ukf.update([a * k for a in accel], R=var, q_ref=self.q_ref)
+        else:
+            self.ukf.update(np.array(accel) * k, R=_EYE3 * var, q_ref=np.array(self.q_ref))
         self.accel_used += 1
 
     def _finish_step(self, gyro):
