@@ -13,6 +13,7 @@ of our topics with another type raises :class:`TopicTypeError` naming the topic 
 one of our endpoints on that topic is less than ``STARTUP_CHECK_S`` old (we are the newcomer that
 is wrong), else it is logged as an error once (a stray tool must not stop a running robot).
 """
+import threading
 import time as _time
 
 from cyclonedds.builtin import (BuiltinDataReader, BuiltinTopicDcpsPublication,
@@ -26,6 +27,7 @@ from cyclonedds.topic import Topic
 from leap_msgs_py import msg as _msg
 from leap_msgs_py.runtime import dds_config as cfg
 from leap_msgs_py.runtime.clock import Clock
+from leap_msgs_py.runtime.intra_process import LocalBus
 from leap_msgs_py.runtime.node import Timer, TopicTypeError
 
 ANY = SampleState.Any | ViewState.Any | InstanceState.Any
@@ -51,10 +53,13 @@ class DdsPublisher:
         if not isinstance(message, self.msg_type):
             raise TopicTypeError(f"topic '{self.topic_name}': publishing {type(message).__name__}, "
                                  f"declared {self.msg_type.__name__}")
+        self._transport.publish_local(self, message)
         self._writer.write(message)
 
     def get_subscription_count(self):
-        return self._writer.get_publication_matched_status().current_count
+        """Matched readers in other processes plus compatible subscriptions in this one."""
+        return (self._writer.get_publication_matched_status().current_count
+                + self._transport.local.subscription_count(self))
 
     def wait_for_subscribers(self, count=1, timeout_sec=5.0):
         """True once ``count`` readers matched (avoids losing the first volatile messages)."""
@@ -78,7 +83,8 @@ class DdsSubscription:
         self.created = _time.monotonic()
 
     def get_publisher_count(self):
-        return self._reader.get_subscription_matched_status().current_count
+        return (self._reader.get_subscription_matched_status().current_count
+                + self._transport.local.publisher_count(self))
 
     def take(self):
         return [s for s in self._reader.take(N=TAKE_BATCH) if s.sample_info.valid_data]
@@ -99,6 +105,8 @@ class DdsTransport:
         self._remote = {}          # endpoint key -> (kind, ros topic, ros type), ours included
         self._remote_qos = {}      # endpoint key -> Cyclone Qos
         self._reported = set()
+        self.local = LocalBus()    # intra-process delivery (see intra_process.py)
+        self._spin_thread = None
 
     # --- lifecycle --------------------------------------------------------------------------
     def init(self, argv=()):
@@ -128,6 +136,12 @@ class DdsTransport:
         """Make a waiting ``spin_once`` return now (thread-safe)."""
         self._wake.set(True)
 
+    def publish_local(self, pub, message):
+        """Queue ``message`` for this process's subscriptions; wake the spin if it waits."""
+        self.local.publish(pub, message)
+        if self._spin_thread is not None and threading.get_ident() != self._spin_thread:
+            self.wake()
+
     # --- transport interface used by Node ---------------------------------------------------
     def make_clock(self):
         return Clock()
@@ -154,16 +168,20 @@ class DdsTransport:
         return entry[0]
 
     def create_publisher(self, node, msg_type, topic, qos):
-        writer = DataWriter(self.participant, self._topic(topic, msg_type), qos=cfg.cyclone_qos(qos))
+        writer = DataWriter(self.participant, self._topic(topic, msg_type),
+                            qos=cfg.cyclone_qos(qos, ignore_local=True))
         pub = DdsPublisher(self, node, writer, topic, msg_type, qos)
         self._endpoints.append(pub)
+        self.local.add_publisher(pub)
         self._check_types(new_local=pub)
         return pub
 
     def create_subscription(self, node, msg_type, topic, callback, qos):
-        reader = DataReader(self.participant, self._topic(topic, msg_type), qos=cfg.cyclone_qos(qos))
+        reader = DataReader(self.participant, self._topic(topic, msg_type),
+                            qos=cfg.cyclone_qos(qos, ignore_local=True))
         sub = DdsSubscription(self, node, reader, topic, msg_type, callback, qos)
         self._endpoints.append(sub)
+        self.local.add_subscription(sub)
         self._waitset.attach(sub.condition)
         self._check_types(new_local=sub)
         return sub
@@ -174,6 +192,7 @@ class DdsTransport:
     def _forget(self, endpoint):
         if endpoint in self._endpoints:
             self._endpoints.remove(endpoint)
+        self.local.remove(endpoint)
         if isinstance(endpoint, DdsSubscription) and self.participant is not None:
             self._waitset.detach(endpoint.condition)
 
@@ -251,12 +270,15 @@ class DdsTransport:
         for t in timers:
             if not t.node.get_clock().use_sim_time:
                 budget = min(budget, t.next_ns - now)
-        if budget > 0 and not self._due(timers):
+        self._spin_thread = threading.get_ident()
+        if budget > 0 and not self._due(timers) and not self.local.has_work_for(nodes):
             self._waitset.wait(budget)
         self._wake.take()
         self._check_types()
         self._dispatch(nodes)
+        self.local.drain(nodes)
         self._fire_timers(nodes)
+        self.local.drain(nodes)
 
     def _dispatch(self, nodes):
         subs = [s for s in self._endpoints if isinstance(s, DdsSubscription) and s.node in nodes]
