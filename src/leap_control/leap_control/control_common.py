@@ -166,7 +166,7 @@ class ModeGatedController(Node):
         self.mode = None            # latest Mode from /leap/mode (None until one arrives)
         self.previous_mode = None   # the mode before it (e.g. to know what is handing over)
         self.active_mode = None     # the mode we are commanding in, or None
-        self.joints = None
+        self._joint_msg, self._joints = None, None
         self.command_pub = self.create_publisher(msg.JointState, "/joint_commands", qos_profile_reliable_last)
         self.create_subscription(msg.String, "/leap/mode", self._on_mode, qos_profile_latched)
         self.create_subscription(msg.JointState, "/joint_states", self._on_joint_states, qos_profile_sensor_data)
@@ -182,6 +182,22 @@ class ModeGatedController(Node):
     def compute(self, mode, sample, joints):
         raise NotImplementedError
 
+    def observe_imu(self, m):
+        """Called with every /imu/data, in every mode, after the command (e.g. to learn gravity)."""
+
+    @property
+    def joints(self):
+        """JointSnapshot of the latest /joint_states (parsed on first use: inactive controllers
+        receive every message at 500 Hz but need none), or None if it was bad or none came."""
+        if self._joint_msg is not None:
+            m, self._joint_msg = self._joint_msg, None
+            try:
+                self._joints = joint_state_lookup(m)
+            except ValueError as exc:
+                self.get_logger().error(str(exc), throttle_duration_sec=1.0)
+                self._joints = None
+        return self._joints
+
     # plumbing
     def _on_mode(self, m):
         try:
@@ -196,15 +212,14 @@ class ModeGatedController(Node):
             self.on_deactivate(old)
 
     def _on_joint_states(self, m):
-        try:
-            self.joints = joint_state_lookup(m)
-        except ValueError as exc:
-            self.get_logger().error(str(exc), throttle_duration_sec=1.0)
-            self.joints = None
+        self._joint_msg = m
 
     def _on_imu(self, m):
-        if self.mode not in self.ACTIVE_MODES:
-            return
+        if self.mode in self.ACTIVE_MODES:
+            self._command(m)
+        self.observe_imu(m)
+
+    def _command(self, m):
         mode = self.mode
         efforts = {}
         try:

@@ -13,7 +13,7 @@ from leap_control.flight import (AerialController, AerialGains, BallisticReferen
 from leap_control.jump_planner import GravityMeter
 from leap_control.modes import Mode
 from leap_msgs_py import msg
-from leap_msgs_py.qos import QoSProfile, qos_profile_latched, qos_profile_sensor_data
+from leap_msgs_py.qos import QoSProfile, qos_profile_latched
 from leap_msgs_py.runtime import run_node
 
 STANDING = (Mode.BALANCING, Mode.LEANING)
@@ -52,9 +52,8 @@ class FlightControllerNode(ModeGatedController):
         self.create_subscription(msg.Vector3Stamped, "/leap/liftoff_velocity", self._on_liftoff, QoSProfile(depth=10))
         self.create_subscription(msg.Vector3Stamped, "/leap/jump_plan", self._on_plan, qos_profile_latched)
         self.create_subscription(msg.Float64, "/leap/jump_landing_height", self._on_height, qos_profile_latched)
-        self.create_subscription(msg.Imu, "/imu/data", self._on_imu_gravity, qos_profile_sensor_data)
 
-    def _on_imu_gravity(self, m):
+    def observe_imu(self, m):
         if self.mode in STANDING:
             self.gravity.update((m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z))
 

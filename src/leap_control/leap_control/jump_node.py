@@ -18,7 +18,7 @@ from leap_control.jump_planner import BalancePoint, GravityMeter, JumpPlanner, L
 from leap_control.modes import Mode
 from leap_control.thrust import PushModel, ThrustController, ThrustParams, launch_lean, lean_state, offset_along
 from leap_msgs_py import msg
-from leap_msgs_py.qos import QoSProfile, qos_profile_latched, qos_profile_sensor_data
+from leap_msgs_py.qos import QoSProfile, qos_profile_latched
 from leap_msgs_py.runtime import run_node
 
 STANDING = (Mode.BALANCING, Mode.LEANING)
@@ -76,10 +76,9 @@ class JumpControllerNode(ModeGatedController):
         self.create_subscription(msg.PointStamped, "/leap/jump_goal", self._on_goal, QoSProfile(depth=10))
         self.create_subscription(msg.Vector3Stamped, "/leap/jump_velocity", self._on_velocity, QoSProfile(depth=10))
         self.create_subscription(msg.Odometry, "/leap/odom", self._on_odom, QoSProfile(depth=10))
-        self.create_subscription(msg.Imu, "/imu/data", self._on_imu_gravity, qos_profile_sensor_data)
 
     # --- planner ------------------------------------------------------------------------------
-    def _on_imu_gravity(self, m):
+    def observe_imu(self, m):
         q = m.orientation
         try:
             raw = rotation_matrix((q.x, q.y, q.z, q.w))

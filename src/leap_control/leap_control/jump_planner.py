@@ -231,11 +231,18 @@ class GravityMeter:
         self.estimate, self.samples = None, 0
 
     def update(self, accel):
-        a = np.asarray(accel, float)
-        if a.shape != (3,) or not np.all(np.isfinite(a)):
+        """One specific-force sample (x, y, z); non-finite or malformed samples are ignored.
+        Plain floats: it runs on every /imu/data sample in three nodes."""
+        try:
+            a = tuple(float(v) for v in accel)
+        except (TypeError, ValueError):
+            return
+        if len(a) != 3 or not all(math.isfinite(v) for v in a):
             return
         # low-pass the vector, then its norm: the noise averages out instead of adding its power
-        self.estimate = a.copy() if self.estimate is None else self.estimate + self.alpha * (a - self.estimate)
+        e, k = self.estimate, self.alpha
+        self.estimate = a if e is None else (e[0] + k * (a[0] - e[0]), e[1] + k * (a[1] - e[1]),
+                                             e[2] + k * (a[2] - e[2]))
         self.samples += 1
 
     @property
@@ -244,7 +251,7 @@ class GravityMeter:
             return self.fixed
         if self.estimate is None or self.samples < 50:
             return 9.81
-        return float(np.linalg.norm(self.estimate))
+        return math.sqrt(sum(v * v for v in self.estimate))
 
 
 class BalancePoint:

@@ -9,7 +9,7 @@ from leap_control.jump_planner import GravityMeter
 from leap_control.landing import LandingController, LandingParams
 from leap_control.modes import Mode
 from leap_msgs_py import msg
-from leap_msgs_py.qos import QoSProfile, qos_profile_sensor_data
+from leap_msgs_py.qos import QoSProfile
 from leap_msgs_py.runtime import run_node
 
 STANDING = (Mode.BALANCING, Mode.LEANING)
@@ -40,9 +40,8 @@ class LandingControllerNode(ModeGatedController):
         self.landing = None
         self.verdict_sent = False
         self.events_pub = self.create_publisher(msg.String, "/leap/events", QoSProfile(depth=50))
-        self.create_subscription(msg.Imu, "/imu/data", self._on_imu_gravity, qos_profile_sensor_data)
 
-    def _on_imu_gravity(self, m):
+    def observe_imu(self, m):
         if self.mode in STANDING:
             self.gravity.update((m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z))
 
