@@ -4,8 +4,10 @@ Parameters: ``scenario_file`` (path, required), ``check_period`` (s, 0.002: even
 at the first check at or after their ``t``). After ``duration`` s of simulation time it ends the
 run: composed, it stops the executor (``context.transport.stop()``); as its own process it exits
 with 0, which ends the launch (its NodeSpec has ``ends_launch=True``). As its own process it holds
-an event until its topic has a subscriber (up to ``subscriber_wait`` s of sim time), since
-discovery of the other processes takes a moment.
+an event until its topic has its subscribers (up to ``subscriber_wait`` s of sim time), since
+discovery of the other processes takes a moment: ``expected_subscribers`` (``["kind=count",
+...]``, set by ``leap-launch sim`` from :data:`CONSUMERS` and the nodes it starts) says how many;
+a kind not listed waits for one.
 """
 from leap_msgs_py import msg as m
 from leap_msgs_py.qos import QoSProfile, qos_profile_latched
@@ -24,6 +26,29 @@ TOPICS = {   # kind: (topic, type, qos)
     "estop": ("/leap/estop", m.Bool, qos_profile_latched),
     "path": ("/leap/path", m.Path, RELIABLE),
 }
+
+CONSUMERS = {   # kind: the executables that subscribe to its topic
+    "mode_request": ("mode_supervisor", "balance_controller"),
+    "jump_velocity": ("jump_controller",),
+    "jump_goal": ("jump_controller",),
+    "angular_impulse": ("sim_bridge",),
+    "cmd_vel": ("rolling_controller",),
+    "joy": ("teleop",),
+    "estop": ("mode_supervisor",),
+    "path": ("rolling_controller",),
+}
+
+
+def parse_expected(entries):
+    """``["mode_request=2", ...]`` -> {kind: count}; ParameterError naming a bad entry."""
+    expected = {}
+    for entry in entries:
+        kind, sep, count = str(entry).partition("=")
+        if not sep or kind not in TOPICS or not count.strip().isdigit():
+            raise ParameterError(f"scenario_runner: expected_subscribers entry {entry!r}: expected "
+                                 f"'<kind>=<count>' with kind one of {sorted(TOPICS)}")
+        expected[kind] = int(count)
+    return expected
 
 
 class ScenarioFinished(KeyboardInterrupt):
@@ -67,6 +92,8 @@ class ScenarioRunnerNode(Node):
         except ScenarioError as exc:
             raise ParameterError(str(exc)) from None
         self.subscriber_wait = self.declare_parameter("subscriber_wait", 2.0).value
+        self.expected = parse_expected(
+            e for e in self.declare_parameter("expected_subscribers", [""]).value if e)
         self._composed = getattr(self.context.transport, "forces_sim_time", False)
         self.pending = list(self.scenario.events)
         self.published = []                       # (t_ns, kind) as sent
@@ -80,11 +107,12 @@ class ScenarioRunnerNode(Node):
                                f"{self.scenario.duration} s")
 
     def _ready(self, event, now_s):
-        if self._composed or self.pubs[event.kind].get_subscription_count() > 0:
+        have, want = self.pubs[event.kind].get_subscription_count(), self.expected.get(event.kind, 1)
+        if self._composed or have >= want:
             return True
         if now_s > event.t + self.subscriber_wait:
-            self.get_logger().warn(f"no subscriber for {TOPICS[event.kind][0]}: publishing the "
-                                   f"{event.kind} event of t={event.t} anyway")
+            self.get_logger().warn(f"{have} of {want} subscribers for {TOPICS[event.kind][0]}: "
+                                   f"publishing the {event.kind} event of t={event.t} anyway")
             return True
         return False
 

@@ -27,6 +27,7 @@ from leap_bringup.graph import available as graph_available, STACK, config_file,
 from leap_bringup.launch_description import NodeSpec
 from leap_bringup.robot_launch import ARRANGEMENTS, arrange
 from leap_bringup.scenario import Scenario, ScenarioError, load
+from leap_bringup.scenario_node import CONSUMERS
 
 BRIDGE_PLUGIN = "leap_sim.bridge_node:SimBridgeNode"
 RUNNER_PLUGIN = "leap_bringup.scenario_node:ScenarioRunnerNode"
@@ -73,7 +74,22 @@ def build_specs(scenario, composed, bag=None, render=None, seed=None, out=sys.st
     estimating = any(spec.executable == "attitude_estimator" for spec in stack)
     bridge = bridge_spec(scenario, composed, render, seed, listeners,
                          sensor_readers=int(estimating) + int(recording), truth_readers=int(recording))
-    return [bridge] + stack + tail
+    specs = [bridge] + stack + tail
+    runner = tail[-1]
+    runner.parameters["expected_subscribers"] = expected_subscribers(scenario, specs, recording) or [""]
+    return specs
+
+
+def expected_subscribers(scenario, specs, recording):
+    """``["kind=count", ...]`` for the runner: the launched consumers of each event's topic, and
+    the recorder, so that no event is sent before the node it is for has matched."""
+    launched = {spec.executable for spec in specs}
+    counts = []
+    for kind in sorted({e.kind for e in scenario.events}):
+        n = sum(1 for exe in CONSUMERS.get(kind, ()) if exe in launched) + int(recording)
+        if n:
+            counts.append(f"{kind}={n}")
+    return counts
 
 
 def main(argv=None):
