@@ -119,6 +119,7 @@ class AttitudeUKF:
         self._omega_prev = None
         self._gyro_prev = None
         self._alpha = (0.0, 0.0, 0.0)
+        self._q_dt = None
         self._q_rate = np.diag([p.gyro_noise_density ** 2] * 3 + [p.gyro_bias_walk ** 2] * 3)
         self._in_band_since = -math.inf
         self._set_gravity(p.gravity)
@@ -235,7 +236,8 @@ class AttitudeUKF:
 
     def _predict(self, dt, gyro):
         ukf = self.ukf
-        ukf.Q = self._q_rate * dt
+        if dt != self._q_dt:                # (the same dt: the same Q)
+            self._q_dt, ukf.Q = dt, self._q_rate * dt
         if dt > self.p.max_gap:            # no rate known across the gap: grow uncertainty only
             self.checks.dropped["gap"] += 1
             self._gyro_prev = gyro
@@ -259,20 +261,20 @@ class AttitudeUKF:
 
     def _compensate(self, dt, gyro, accel, r):
         """Remove alpha x r + w x (w x r) (IMU turning about the pivot) from the accelerometer."""
-        b = self.ukf.x[3:].tolist()
-        w = [gyro[i] - b[i] for i in range(3)]
+        bx, by, bz = self.ukf.x[3:].tolist()
+        w = [gyro[0] - bx, gyro[1] - by, gyro[2] - bz]
         if self._omega_prev is not None and dt <= self.p.max_gap:
             k = min(1.0, dt / self._alpha_tau)
-            self._alpha = tuple(a + k * ((w[i] - self._omega_prev[i]) / dt - a)
-                                for i, a in enumerate(self._alpha))
+            (ax, ay, az), (ox, oy, oz) = self._alpha, self._omega_prev
+            self._alpha = (ax + k * ((w[0] - ox) / dt - ax), ay + k * ((w[1] - oy) / dt - ay),
+                           az + k * ((w[2] - oz) / dt - az))
         self._omega_prev = w
         if r is None:
             return accel
-        r = [float(v) for v in r]
-        a = self._alpha
+        r = r.tolist() if isinstance(r, np.ndarray) else [float(v) for v in r]
         wr = _cross(w, r)
-        kin = [p + q for p, q in zip(_cross(a, r), _cross(w, wr))]
-        return [accel[i] - kin[i] for i in range(3)]
+        ar, wwr = _cross(self._alpha, r), _cross(w, wr)
+        return [accel[0] - (ar[0] + wwr[0]), accel[1] - (ar[1] + wwr[1]), accel[2] - (ar[2] + wwr[2])]
 
     def _accel_weight(self, dt, accel):
         """Variance inflation (>= 1) for this accel sample, or None to skip it; and its std."""
@@ -333,16 +335,18 @@ class AttitudeUKF:
 
     def _finish_step(self, gyro):
         ukf = self.ukf
-        ex, ey, ez = (0.5 * v for v in ukf.x[:3].tolist())
+        ex, ey, ez, bx, by, bz = ukf.x.tolist()
+        ex, ey, ez = 0.5 * ex, 0.5 * ey, 0.5 * ez
         inv = 1.0 / math.sqrt(1.0 + ex * ex + ey * ey + ez * ez)
         q = quat.normalize1(quat.mul1((ex * inv, ey * inv, ez * inv, inv), self.q_ref))
-        ukf.x = ukf.x * _MASK_BIAS     # (P need not be symmetrised: every predict rebuilds it)
-        if not (all(map(math.isfinite, q)) and math.isfinite(float(ukf.P.sum()))
-                and all(map(math.isfinite, ukf.x.tolist()))):
-            self._recover()
-        else:
+        # (P need not be symmetrised: every predict rebuilds it)
+        if math.isfinite(q[0] + q[1] + q[2] + q[3] + bx + by + bz) and math.isfinite(float(ukf.P.sum())):
+            ukf.x = np.array((0.0, 0.0, 0.0, bx, by, bz))
             self.q_ref = q
-        self.rates = np.array(gyro) - ukf.x[3:]
+        else:
+            self._recover()
+            bx, by, bz = ukf.x[3:].tolist()
+        self.rates = np.array((gyro[0] - bx, gyro[1] - by, gyro[2] - bz))
         self._gyro_prev = gyro
 
     def _recover(self):
@@ -358,6 +362,8 @@ class AttitudeUKF:
                              + [p.initial_bias_std ** 2] * 3)
 
     def _calibrate(self, t, gyro, accel):
+        if not self.calibration.active:
+            return
         result = self.calibration.add(t, np.array(gyro), np.array(accel))
         if result is None:
             return

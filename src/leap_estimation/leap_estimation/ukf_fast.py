@@ -17,7 +17,6 @@ import numpy as np
 from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
 from scipy.linalg.lapack import dpotrf
 
-from leap_estimation import quat
 
 # (u (x) s) for quaternion rows u, s, as ((u_i s_j) flattened over i, j) @ _PRODUCT: Hamilton
 # product in (x, y, z, w) order
@@ -39,6 +38,9 @@ for _i, _j, _k, _v in [(0, 2, 0, 1), (2, 0, 0, 1), (1, 3, 0, -1), (3, 1, 0, -1),
                        (3, 3, 2, 1), (2, 2, 2, 1), (0, 0, 2, -1), (1, 1, 2, -1),
                        (0, 0, 3, 1), (1, 1, 3, 1), (2, 2, 3, 1), (3, 3, 3, 1)]:
     _UP_FORMS[4 * _i + _j, _k] = _v
+# the same for u ordered (w, x, y, z)
+_W_FIRST = [3, 0, 1, 2]
+_UP_FORMS_W_FIRST = _UP_FORMS[[4 * _W_FIRST[i] + _W_FIRST[j] for i in range(4) for j in range(4)]]
 
 
 def cholesky_upper(P):
@@ -59,13 +61,21 @@ class FastMerwe(MerweScaledSigmaPoints):
     def sigma_points(self, x, P):
         return x + self._spread @ cholesky_upper(P)
 
+    def deviations(self, P):
+        """sigma_points(x, P) - x."""
+        return self._spread @ cholesky_upper(P)
 
-def step_matrix_T(p, r):
-    """The 16 entries (row-major) of M^T for the map s -> p (x) s (x) r of single quaternions
-    (tuples, x, y, z, w order): row c of M^T is p (x) e_c (x) r for the basis quaternion e_c."""
+
+def left_entries(p):
+    """The 16 entries (row-major) of L(p), p (x) s = L(p) s, for one quaternion (x, y, z, w)."""
     px, py, pz, pw = p
-    return [*quat.mul1((pw, pz, -py, -px), r), *quat.mul1((-pz, pw, px, -py), r),
-            *quat.mul1((py, -px, pw, -pz), r), *quat.mul1(p, r)]
+    return (pw, -pz, py, px, pz, pw, -px, py, -py, px, pw, pz, -px, -py, -pz, pw)
+
+
+def right_entries(r):
+    """The 16 entries (row-major) of Rm(r), s (x) r = Rm(r) s, for one quaternion (x, y, z, w)."""
+    rx, ry, rz, rw = r
+    return (rw, rz, -ry, rx, -rz, rw, rx, ry, ry, -rx, rw, rz, -rx, -ry, -rz, rw)
 
 
 def rotation_matrix(q):
@@ -96,60 +106,67 @@ class FastUKF(UnscentedKalmanFilter):
     ``[e, b]`` becomes ``[chart^-1(chart(e) (x) q_ref (x) exp((omega - b) dt) (x) q_ref_next^-1), b]``.
     ``update(z, R=var, q_ref=)``: ``z`` (3 floats) specific force / g in base_link, ``R`` a scalar
     (isotropic variance), ``h([e, b]) = R(chart(e) (x) q_ref)^T e_z``.
+
+    The chart 2 v / w of a product does not depend on the scale of its factors, so ``exp(phi)``
+    enters as ``exp(phi) / cos(|phi| / 2) = (phi tan(|phi| / 2) / |phi|, 1)`` and ``chart(e)`` as
+    ``(e, 2)``. The update works on one buffer per sigma point, ``[h (3), 2, e (3), b (3)]``: one
+    weighted mean and one product give the innovation covariance and the cross covariance
+    together (residuals from the sigma points' weighted mean, which is ``x`` to rounding).
     """
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        n = 2 * self._dim_x + 1
+        n = self._num_sigmas
         self._phi = np.empty((n, 4))
-        self._phi[:, 3] = 1e-150          # th^2 + 1e-300: no 0/0 at zero rate, exact otherwise
+        self._phi[:, 3] = 1e-150          # |phi|^2 + 1e-300: no 0/0 at zero rate, exact otherwise
         self._expq = np.empty((n, 4))
-        self._u = np.empty((n, 4))
-        self._u[:, 3] = 2.0
+        self._expq[:, 3] = 1.0
         self._ones4 = np.ones(4)
-        self._step_T = np.empty((4, 4))         # per-step constants, filled in place
+        self._left = np.empty((4, 4))     # per-step constants, filled in place
+        self._right = np.empty((4, 4))
         self._rot = np.empty((3, 3))
+        self._rows = np.empty((n, 4 + self._dim_x))
+        self._rows[:, 3] = 2.0
+        self._sigmas_view = self._rows[:, 4:]
 
     def predict(self, dt=None, UT=None, fx=None, q_ref=None, q_ref_next=None, omega=None):
         sig = self.points_fn.sigma_points(self.x, self.P)
-        conj_next = (-q_ref_next[0], -q_ref_next[1], -q_ref_next[2], q_ref_next[3])
-        shared_T = self._step_T
-        shared_T.reshape(16)[:] = step_matrix_T(q_ref, conj_next)
+        self._left.reshape(16)[:] = left_entries(q_ref)
+        qn = q_ref_next
+        self._right.reshape(16)[:] = right_entries((-qn[0], -qn[1], -qn[2], qn[3]))
         phi, expq = self._phi, self._expq
         np.subtract((omega[0] * dt, omega[1] * dt, omega[2] * dt), sig[:, 3:] * dt, out=phi[:, :3])
         th = np.sqrt((phi * phi) @ self._ones4)
-        half = th * 0.5
-        np.cos(half, out=expq[:, 3])
-        np.multiply(phi[:, :3], (np.sin(half) / th)[:, None], out=expq[:, :3])
-        step = expq @ shared_T
+        np.multiply(phi[:, :3], (np.tan(th * 0.5) / th)[:, None], out=expq[:, :3])
+        step = (expq @ self._right.T) @ self._left.T            # q_ref (x) exp (x) q_next^-1
         n = len(sig)
         err = (sig[:, :3, None] * step[:, None, :]).reshape(n, 12) @ _CHART_PRODUCT + step
         np.multiply(err[:, :3], (2.0 / err[:, 3])[:, None], out=sig[:, :3])
         x = self.Wm @ sig
         y = sig - x
         P = (y.T * self.Wc) @ y + self.Q
-        self.sigmas_f = self.points_fn.sigma_points(x, P)
+        np.add(x, self.points_fn.deviations(P), out=self._sigmas_view)
+        self.sigmas_f = self._sigmas_view
         self.x = self.x_prior = x
         self.P = self.P_prior = P
 
     def update(self, z, R=None, UT=None, hx=None, q_ref=None):
-        sig = self.sigmas_f
-        u = self._u
-        u[:, :3] = sig[:, :3]
-        n = len(sig)
-        forms = (u[:, :, None] * u[:, None, :]).reshape(n, 16) @ _UP_FORMS
-        rot = self._rot
-        rot.reshape(9)[:] = rotation_matrix(q_ref)
-        h = (forms[:, :3] / forms[:, 3:]) @ rot
-        zp = self.Wm @ h
-        dz = h - zp
-        dzw = dz.T * self.Wc
-        S = (dzw @ dz).tolist()
+        rows = self._rows
+        if self.sigmas_f is not self._sigmas_view:       # set elsewhere (e.g. across a gap)
+            self._sigmas_view[:] = self.sigmas_f
+        u = rows[:, 3:7]                                   # (2, e): chart(e) up to scale
+        forms = (u[:, :, None] * u[:, None, :]).reshape(len(rows), 16) @ _UP_FORMS_W_FIRST
+        self._rot.reshape(9)[:] = rotation_matrix(q_ref)
+        np.matmul(forms[:, :3] / forms[:, 3:], self._rot, out=rows[:, :3])
+        mean = self.Wm @ rows
+        dev = rows - mean
+        cov = (dev[:, :3].T * self.Wc) @ dev               # [S - R, ., P_xz^T]
+        S = cov[:, :3].tolist()
         for i in range(3):
             S[i][i] += R
         SI = np.array(inverse3(S))
-        pxz_T = dzw @ (sig - self.x)
+        pxz_T = cov[:, 4:]
         K = pxz_T.T @ SI
-        self.x = self.x_post = self.x + K @ (np.array(z) - zp)
+        self.x = self.x_post = self.x + K @ np.subtract(z, mean[:3])
         self.P = self.P_post = self.P - K @ pxz_T          # = P - K S K^T
         self.K, self.S, self.SI = K, S, SI
