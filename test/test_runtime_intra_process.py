@@ -116,3 +116,21 @@ def test_messages_for_a_node_spun_elsewhere_wait_for_it_keeping_its_depth(contex
     assert got == []
     ctx.transport.spin_once([listener], 0.0)
     assert got == ["7", "8", "9"]                        # keep-last 3, in order
+
+
+def test_a_control_input_that_fell_behind_gets_only_the_newest_sample(contexts):
+    from leap_msgs_py.qos import qos_profile_control_input
+    bridge_ctx, stack_ctx = contexts(), contexts()           # two processes' participants
+    bridge, controller = Node("bridge", context=bridge_ctx), Node("controller", context=stack_ctx)
+    pub = bridge.create_publisher(msg.Imu, "/imu/data_raw", qos_profile_sensor_data)
+    got = []
+    controller.create_subscription(msg.Imu, "/imu/data_raw", lambda m: got.append(m.header.frame_id),
+                                   qos_profile_control_input)
+    assert pub.wait_for_subscribers(1)
+    for k in range(10):                                      # 10 samples while the stack is busy
+        sample = msg.Imu()
+        sample.header.frame_id = str(k)
+        pub.publish(sample)
+    time.sleep(0.2)
+    stack_ctx.transport.spin_once([controller], 0.1)
+    assert got == ["9"]

@@ -39,7 +39,7 @@ import numpy as np
 from leap_control.modes import Mode
 from leap_control.rotations import rotation_matrix  # noqa: F401 (used here and re-exported)
 from leap_msgs_py import msg
-from leap_msgs_py.qos import qos_profile_latched, qos_profile_reliable_last, qos_profile_sensor_data
+from leap_msgs_py.qos import qos_profile_latched, qos_profile_reliable_last, qos_profile_control_input
 from leap_msgs_py.robot_model import RobotParams
 from leap_msgs_py.runtime import Node
 
@@ -169,8 +169,8 @@ class ModeGatedController(Node):
         self._joint_msg, self._joints = None, None
         self.command_pub = self.create_publisher(msg.JointState, "/joint_commands", qos_profile_reliable_last)
         self.create_subscription(msg.String, "/leap/mode", self._on_mode, qos_profile_latched)
-        self.create_subscription(msg.JointState, "/joint_states", self._on_joint_states, qos_profile_sensor_data)
-        self.create_subscription(msg.Imu, "/imu/data", self._on_imu, qos_profile_sensor_data)
+        self.create_subscription(msg.JointState, "/joint_states", self._on_joint_states, qos_profile_control_input)
+        self.create_subscription(msg.Imu, "/imu/data", self._on_imu, qos_profile_control_input)
 
     # subclass hooks
     def on_activate(self, mode, sample, joints):

@@ -18,7 +18,7 @@ from leap_control.path_follower import DeadReckoning, PurePursuit, figure_eight
 from leap_control.rolling import (RollingConfig, RollingController, ground_wheel_speeds,
                                   lying_side, rolling_heading, rotation_from_quaternion, yaw_rate)
 from leap_msgs_py import msg
-from leap_msgs_py.qos import qos_profile_sensor_data, qos_profile_system_default
+from leap_msgs_py.qos import qos_profile_control_input, qos_profile_system_default
 from leap_msgs_py.runtime import run_node
 
 NODE_SETTLE_TIME = 0.15   # s lying still before the loops drive (see RollingConfig.settle_time)
@@ -56,7 +56,7 @@ class RollingControllerNode(ModeGatedController):
         # which wanders in long turns on the side; ours is averaged while the robot is still and
         # not asked to move (not rolling, or no path and no fresh /cmd_vel)
         self.raw_gyro = RawGyro(imu_rotation(self.robot))
-        self.create_subscription(msg.Imu, "/imu/data_raw", self._on_raw_imu, qos_profile_sensor_data)
+        self.create_subscription(msg.Imu, "/imu/data_raw", self._on_raw_imu, qos_profile_control_input)
 
     def _now(self):
         return self.get_clock().now().nanoseconds * 1e-9

@@ -16,7 +16,7 @@ from leap_control.rolling import rotation_from_quaternion
 from leap_control.rolling_node import RawGyro, imu_rotation
 from leap_control.self_righting import SelfRighting, SelfRightingConfig
 from leap_msgs_py import msg
-from leap_msgs_py.qos import QoSProfile, qos_profile_sensor_data
+from leap_msgs_py.qos import QoSProfile, qos_profile_control_input
 from leap_msgs_py.runtime import run_node
 
 EVENTS_QOS = QoSProfile(depth=50)
@@ -38,7 +38,7 @@ class SelfRightingControllerNode(ModeGatedController):
         self.imu_rot = imu_rotation(self.robot)
         self.raw_gyro = RawGyro(self.imu_rot)
         self.raw_accel, self.raw_accel_ns = None, None
-        self.create_subscription(msg.Imu, "/imu/data_raw", self._on_raw_imu, qos_profile_sensor_data)
+        self.create_subscription(msg.Imu, "/imu/data_raw", self._on_raw_imu, qos_profile_control_input)
 
     def _on_raw_imu(self, m):
         """Raw gyro (bias averaged while lying still and not rolling) and specific force, in

@@ -10,7 +10,7 @@ from leap_control.modes import SUPERVISOR_ZERO_EFFORT_MODES
 from leap_control.supervisor import ModeSupervisor, SupervisorConfig
 from leap_msgs_py import msg
 from leap_msgs_py.qos import (QoSProfile, qos_profile_latched, qos_profile_reliable_last,
-                              qos_profile_sensor_data)
+                              qos_profile_control_input)
 from leap_msgs_py.runtime import Node, run_node
 
 _DEGREE_PARAMS = ("tilt_limit_balancing", "tilt_limit_leaning", "upright_tilt", "lying_tilt")
@@ -36,7 +36,7 @@ class ModeSupervisorNode(Node):
         self.create_subscription(msg.String, "/leap/mode_request", self._on_request, QoSProfile(depth=10))
         self.create_subscription(msg.String, "/leap/events", self._on_event, QoSProfile(depth=50))
         self.create_subscription(msg.Bool, "/leap/estop", self._on_estop, qos_profile_latched)
-        self.create_subscription(msg.Imu, "/imu/data", self._on_imu, qos_profile_sensor_data)
+        self.create_subscription(msg.Imu, "/imu/data", self._on_imu, qos_profile_control_input)
         self.create_timer(period, self._on_timer)
         self._publish_mode()
 

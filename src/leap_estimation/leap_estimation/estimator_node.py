@@ -9,7 +9,7 @@ import math
 
 from leap_msgs_py import msg
 from leap_msgs_py.qos import (QoSProfile, qos_profile_latched, qos_profile_reliable_last,
-                              qos_profile_sensor_data)
+                              qos_profile_control_input, qos_profile_sensor_data)
 from leap_msgs_py.robot_model import RobotParams
 from leap_msgs_py.runtime import Node, run_node
 from leap_estimation.attitude_ukf import UkfParams
@@ -76,8 +76,8 @@ class AttitudeEstimatorNode(Node):
         self.pub_odom = self.create_publisher(msg.Odometry, "/leap/odom", QoSProfile(depth=10))
         self.pub_liftoff = self.create_publisher(msg.Vector3Stamped, "/leap/liftoff_velocity", QoSProfile(depth=10))
         self.pub_diag = self.create_publisher(msg.DiagnosticArray, "/diagnostics", QoSProfile(depth=10))
-        self.create_subscription(msg.Imu, "/imu/data_raw", self.on_imu, qos_profile_sensor_data)
-        self.create_subscription(msg.JointState, "/joint_states", self.on_joints, qos_profile_sensor_data)
+        self.create_subscription(msg.Imu, "/imu/data_raw", self.on_imu, qos_profile_control_input)
+        self.create_subscription(msg.JointState, "/joint_states", self.on_joints, qos_profile_control_input)
         self.create_subscription(msg.String, "/leap/mode", self.on_mode, qos_profile_latched)
         self.create_subscription(msg.Bool, "~/calibrate_gyro", self.on_calibrate, QoSProfile(depth=1))
 

@@ -44,6 +44,10 @@ qos_profile_services_default = QoSProfile(depth=10)
 qos_profile_clock = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 qos_profile_latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 qos_profile_reliable_last = QoSProfile(depth=1)
+# A control loop's inputs: only the newest sample matters. A stage that falls behind (a loaded
+# machine, a slow callback) skips to the newest sample instead of working through a backlog in
+# order, which would add a period of latency per queued sample. Matches sensor-data publishers.
+qos_profile_control_input = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 def as_profile(qos):
