@@ -62,8 +62,8 @@ class JumpControllerNode(ModeGatedController):
         self.plan = None
         self.leg_extension = 0.0
         self.odom = None
-        self.attitude = np.eye(3)      # estimated attitude less the balance-point bias
-        self.balance_point = BalancePoint(model_balance_offset(robot)) \
+        self._attitude, self._raw_attitude = np.eye(3), None   # see the attitude property
+        self.balance_point = BalancePoint.for_gravity(model_balance_offset(robot), self.gravity.fixed) \
             if bool(decl("balance_point_correction", True)) else None
         self.launch_trigger = bool(decl("launch_trigger", True))
         self.launch_tolerance = math.radians(float(decl("launch_tolerance_deg", 2.0)))
@@ -78,6 +78,14 @@ class JumpControllerNode(ModeGatedController):
         self.create_subscription(msg.Odometry, "/leap/odom", self._on_odom, QoSProfile(depth=10))
 
     # --- planner ------------------------------------------------------------------------------
+    @property
+    def attitude(self):
+        """The latest estimated attitude less the balance-point bias (computed when asked for:
+        /imu/data comes at 500 Hz, plans and launch checks need it far less often)."""
+        if self._raw_attitude is not None:
+            self._attitude, self._raw_attitude = self._corrected(self._raw_attitude), None
+        return self._attitude
+
     def observe_imu(self, m):
         q = m.orientation
         try:
@@ -88,7 +96,7 @@ class JumpControllerNode(ModeGatedController):
             w = m.angular_velocity
             self.balance_point.update(lean_angles((q.x, q.y, q.z, q.w)), (w.x, w.y, w.z))
         if raw is not None:
-            self.attitude = self._corrected(raw)
+            self._raw_attitude = raw
         if self.mode in STANDING:
             self.gravity.update((m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z))
         if self.mode is Mode.LEANING and self.launch_trigger and self.plan is not None and not self.launch_sent:
