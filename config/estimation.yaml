@@ -41,6 +41,9 @@ attitude_estimator:
     calibration_max_time: 5.0     # s: give up after this (the filter keeps estimating the bias)
     still_gyro_std: 0.02          # rad/s per axis: more -> "moving", the period restarts
     still_accel_tol: 0.05         # mean | |f| - g | / g allowed while still
+    # --- accelerometer calibration (imu_link; leap-accel-calibrate prints these) ------------
+    accel_bias: [0.0, 0.0, 0.0]   # m/s^2 subtracted from the raw specific force (|each| <= 2)
+    accel_scale: [1.0, 1.0, 1.0]  # per-axis scale applied after the bias (0.8 .. 1.2)
     # --- balance offset, odometry, diagnostics ---------------------------------------------
     observer_pole: 1.5            # 1/s: p_o of the balance-offset observer (p/5 .. p/10)
     odom_decimation: 5            # /leap/odom every 5th IMU sample (100 Hz)

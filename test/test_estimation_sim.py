@@ -17,12 +17,16 @@ from leap_sim.sensors import ImuSpec  # noqa: E402
 P = RobotParams.load()
 
 
-def balance_run(seed, duration, imu_spec=None):
-    """Balance controller on the estimator's attitude and rates; returns tilt errors (deg)."""
+def balance_run(seed, duration, imu_spec=None, config=None, before=None):
+    """Balance controller on the estimator's attitude and rates; returns tilt errors (deg).
+    ``config``: the estimator's PipelineConfig; ``before(sim)`` runs first (e.g. a calibration
+    on the sim's IMU model), and returns the config to use if ``config`` is None."""
     sim = sim_robot.SimRobot(params=P, seed=seed, noise=True, imu_spec=imu_spec)
+    if before is not None:
+        config = config or before(sim)
     ctl = balance.BalanceController(P, balance.BalanceConfig(), gravity=9.81)
     ctl.start(0.0, capture=True)
-    pipe = EstimatorPipeline(P)
+    pipe = EstimatorPipeline(P, config)
     pipe.on_mode("balancing")
     errs = []
     try:

@@ -20,8 +20,10 @@ NODE_NAME = "attitude_estimator"
 
 def declare_config(node):
     """Declare every estimator parameter (defaults from the dataclasses) and build the config."""
-    ukf = {f.name: node.declare_parameter(f.name, f.default).value for f in dataclasses.fields(UkfParams)}
-    pipe = {f.name: node.declare_parameter(f.name, f.default).value
+    def default(f):
+        return f.default_factory() if f.default is dataclasses.MISSING else f.default
+    ukf = {f.name: node.declare_parameter(f.name, default(f)).value for f in dataclasses.fields(UkfParams)}
+    pipe = {f.name: node.declare_parameter(f.name, default(f)).value
             for f in dataclasses.fields(PipelineConfig) if f.name != "ukf"}
     params = UkfParams(**ukf)
     if not (params.gravity >= 0 and math.isfinite(params.gravity)):

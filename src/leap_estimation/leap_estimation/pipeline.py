@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from leap_estimation import quat
+from leap_estimation.accel_calibration import AccelCorrection
 from leap_estimation.attitude_ukf import AttitudeUKF, UkfParams
 from leap_estimation.balance_offset import BalanceOffsetObserver, lean_angles, normalised_momentum
 from leap_estimation.odometry import OdometryEstimator
@@ -27,6 +28,9 @@ class PipelineConfig:
     observer_pole: float = 1.5           # p_o (1/s) of the balance-offset observer
     odom_decimation: int = 5             # /leap/odom every N IMU samples
     joint_state_timeout: float = 0.05    # s: older joint states are not used (stale)
+    # accelerometer calibration (leap-accel-calibrate), imu_link: f = accel_scale * (f_raw - accel_bias)
+    accel_bias: list = field(default_factory=lambda: [0.0, 0.0, 0.0])     # m/s^2
+    accel_scale: list = field(default_factory=lambda: [1.0, 1.0, 1.0])
 
 
 @dataclass
@@ -58,6 +62,7 @@ class EstimatorPipeline:
         self.odom = OdometryEstimator(robot, gravity=self.g)
         self.r_mount = mount_rotation(robot.get("imu.rotation_rpy"))
         self.imu_offset = np.asarray(robot.get("imu.offset"), dtype=float)
+        self.accel_correction = AccelCorrection(cfg.accel_bias, cfg.accel_scale)
         self.allocation = robot.allocation_matrix()
         self.mode = "idle"            # until /leap/mode says otherwise
         self.joints = None            # (t, {name: (pos, vel, effort)})
@@ -99,6 +104,8 @@ class EstimatorPipeline:
     def on_imu(self, t, gyro_imu, accel_imu, now=None):
         """Filter one raw sample (imu_link); returns an ImuEstimate, or None if it was dropped."""
         gyro = self.r_mount @ np.asarray(gyro_imu, dtype=float) if len(gyro_imu) == 3 else gyro_imu
+        if len(accel_imu) == 3:
+            accel_imu = self.accel_correction.apply(accel_imu)
         accel = self.r_mount @ np.asarray(accel_imu, dtype=float) if len(accel_imu) == 3 else accel_imu
         joints = self._joint_values(t)
         if self.g != self.ukf.p.gravity:            # gravity being measured (parameter 0)

@@ -1,0 +1,150 @@
+"""Accelerometer calibration: the still-pose fit (bias, scale), the pose finder, the estimator's
+``accel_bias`` / ``accel_scale`` parameters, and on the PyBullet sim: the sim's MPU6050 model
+(20 mg turn-on bias) calibrated in 6 held poses, a realistic post-calibration residual added,
+then 30 s of closed-loop balancing on the estimate."""
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from leap_estimation import accel_calibration as C
+from leap_estimation import quat
+from leap_estimation.pipeline import EstimatorPipeline, PipelineConfig
+from leap_msgs_py.robot_model import RobotParams
+
+G = 9.81
+MG = 9.80665e-3                 # m/s^2 per mg
+AXES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+
+
+def still_stream(up_dirs, f_of_up, seconds=1.5, move=0.5, rate=500.0, seed=0, accel_std=0.054):
+    """(t, gyro, accel) samples: still in each pose (body 'up' = up_dirs[i]), turning between."""
+    rng = np.random.default_rng(seed)
+    t, out = 0.0, []
+    for i, up in enumerate(up_dirs):
+        for _ in range(int(seconds * rate)):
+            out.append((t, rng.normal(0, 0.003, 3), f_of_up(up) + rng.normal(0, accel_std, 3)))
+            t += 1 / rate
+        nxt = up_dirs[(i + 1) % len(up_dirs)]
+        for k in range(int(move * rate)):            # turning: gyro well above the still limit
+            d = up + (nxt - up) * k / (move * rate)
+            out.append((t, np.array([0.0, 1.5, 0.0]), f_of_up(d / np.linalg.norm(d))))
+            t += 1 / rate
+    return out
+
+
+def tilted(dirs, seed, deg=8.0):
+    rng = np.random.default_rng(seed)
+    d = dirs + np.radians(deg) * rng.normal(size=dirs.shape)
+    return d / np.linalg.norm(d, axis=1)[:, None]
+
+
+def collect(stream):
+    c = C.StillPoseCollector()
+    for t, g, f in stream:
+        c.add(t, g, f)
+    return np.array(c.poses)
+
+
+def test_bias_and_scale_recovered_from_six_held_poses():
+    bias, scale = np.array([0.3, -0.45, 0.6]), np.array([1.02, 0.985, 1.01])   # 30-60 mg, 1-2 %
+    poses = collect(still_stream(tilted(AXES, 1), lambda up: G * up / scale + bias))
+    assert len(poses) == 6
+    cal = C.fit(poses, G, fit_scale=True)
+    assert np.abs(np.array(cal.bias) - bias).max() < 0.5 * MG
+    assert np.abs(np.array(cal.scale) - scale).max() < 5e-4
+    assert cal.residual_rms < 0.5 * MG
+    bias_only = C.fit(poses, G)                      # scale 1: the bias still within ~1 % of g
+    assert np.abs(np.array(bias_only.bias) - bias).max() < 0.02 * G
+    params = yaml.safe_load(cal.params_yaml())["attitude_estimator"]["ros__parameters"]
+    assert params["accel_bias"] == pytest.approx(list(cal.bias), abs=1e-5)
+    assert params["accel_scale"] == pytest.approx(list(cal.scale), abs=1e-5)
+
+
+def test_poses_that_cannot_separate_bias_from_gravity_are_refused():
+    near_up = tilted(np.tile([0.0, 0.0, 1.0], (6, 1)), 2, deg=3.0)
+    with pytest.raises(ValueError, match="too similar"):
+        C.fit(G * near_up, G)
+    with pytest.raises(ValueError, match="at least 6"):
+        C.fit(G * AXES[:5], G, fit_scale=True)
+    with pytest.raises(ValueError, match="finite"):
+        C.fit(np.full((6, 3), math.nan), G)
+
+
+def test_collector_skips_motion_and_repeated_poses():
+    dirs = np.array([[0, 0, 1.0], [0, 0, 1.0], [1.0, 0, 0], [0, 0, 1.0]])   # the same pose thrice
+    poses = collect(still_stream(dirs, lambda up: G * up))
+    assert len(poses) == 2
+    assert np.abs(np.linalg.norm(poses, axis=1) - G).max() < 0.02
+
+
+@pytest.mark.parametrize("bias,scale,message", [
+    ([0.0, math.nan, 0.0], [1, 1, 1], "accel_bias must be 3 finite"),
+    ([0.0, 0.0], [1, 1, 1], "accel_bias must be 3 finite"),
+    ([3.0, 0.0, 0.0], [1, 1, 1], "within"),
+    ([0.0, 0.0, 0.0], [1, 1, 1.5], "accel_scale"),
+    ("abc", [1, 1, 1], "accel_bias must be 3 numbers"),
+])
+def test_bad_calibration_parameters_are_named(bias, scale, message):
+    with pytest.raises(ValueError, match=message):
+        EstimatorPipeline(RobotParams.load(), PipelineConfig(accel_bias=bias, accel_scale=scale))
+
+
+def test_the_pipeline_removes_the_calibrated_bias_from_the_tilt():
+    """Standing still with a 40 mg x bias: 2.3 deg of tilt without the parameters, ~0 with them."""
+    robot = RobotParams.load()
+    bias = np.array([40 * MG, -10 * MG, 20 * MG])              # imu_link
+    r_mount = np.asarray(quat.to_matrix(quat.from_rpy(*robot.get("imu.rotation_rpy"))))
+    f_imu = r_mount.T @ np.array([0.0, 0.0, G]) + bias          # upright, still
+    tilts = {}
+    for name, cfg in (("raw", PipelineConfig()), ("calibrated", PipelineConfig(accel_bias=bias.tolist()))):
+        pipe = EstimatorPipeline(robot, cfg)
+        rng = np.random.default_rng(0)
+        for k in range(1500):
+            est = pipe.on_imu(k * 0.002, rng.normal(0, 0.003, 3), f_imu + rng.normal(0, 0.054, 3))
+        tilts[name] = math.degrees(quat.tilt_angle(est.quaternion, np.array([0, 0, 0, 1.0])))
+    assert tilts["raw"] == pytest.approx(math.degrees(math.hypot(40, 10) * MG / G), abs=0.2)
+    assert tilts["calibrated"] < 0.1
+
+
+# ---- on the PyBullet sim ---------------------------------------------------------------------
+RESIDUAL_MG = 2.0      # per axis, 1 sigma: MPU6050 zero-g drift 35 mg over 125 K (0.28 mg/K) for
+#                        ~5-7 K between calibration and use, plus turn-on repeatability
+
+
+def calibrate_sim_imu(sim, seed):
+    """The sim's own MPU6050 model held still in 6 tilted poses (each axis up and down, 1.5 s
+    each), as a user does with the robot in hand; the fitted bias plus a residual drawn at
+    RESIDUAL_MG (what a stored calibration cannot remove) becomes the estimator's accel_bias."""
+    r_mount = sim.imu.r_body_imu                             # base_link <- imu_link
+    collector = C.StillPoseCollector()
+    rng = np.random.default_rng(100 + seed)
+    t = 0.0
+    for up_imu in tilted(AXES, seed):
+        f_body = r_mount @ (G * up_imu)                      # body held with imu 'up' = up_imu
+        for _ in range(750):
+            gyro, accel = sim.imu.sample_lists([0.0, 0.0, 0.0], f_body.tolist(), 0.002)
+            collector.add(t, gyro, accel)
+            t += 0.002
+        collector.add(t, [0.0, 2.0, 0.0], accel)              # picked up and turned
+    cal = C.fit(collector.poses, G)
+    found = np.array(cal.bias)
+    used = found + rng.normal(0.0, RESIDUAL_MG * MG, 3)
+    calibrate_sim_imu.result = (found, used, sim.imu.accel_bias)
+    return PipelineConfig(accel_bias=used.tolist())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1])
+def test_sim_balancing_30_s_with_a_calibrated_accelerometer_tilt_rms(seed):
+    from test_estimation_sim import balance_run
+    errs, fell, sim = balance_run(seed, 30.0, before=lambda s: calibrate_sim_imu(s, seed))
+    found, used, true_bias = calibrate_sim_imu.result        # true: at the calibration
+    rms = float(np.sqrt(np.mean(errs ** 2)))
+    print(f"seed {seed}: sim bias {np.round(true_bias / MG, 1)} mg, found {np.round(found / MG, 1)},"
+          f" used {np.round(used / MG, 1)}; tilt rms {rms:.3f} deg, max {errs.max():.2f}")
+    assert np.abs(found - true_bias).max() < 0.6 * MG       # the fit itself
+    assert np.linalg.norm(true_bias) > 5 * MG                  # there was something to calibrate
+    assert not fell
+    assert rms < 0.5
