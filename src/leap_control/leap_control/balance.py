@@ -146,6 +146,8 @@ class BalanceController:
         self.gravity = gravity
         self.b = params.allocation_matrix()
         self.b_inv = np.linalg.inv(self.b)
+        self._b_rows = self.b.tolist()
+        self._b_inv_rows = self.b_inv.tolist()
         self.axes = params.wheel_axes()
         self.observers = [OffsetObserver(d) for d in model_balance_offset(params)]
         self.refs = [LeanReference(), LeanReference()]
@@ -215,7 +217,10 @@ class BalanceController:
         key = (round(leg_extension / 0.002), round(self.gravity, 4))
         if key != self._model_key:
             self._model_key = key
-            self._model = self.params.balance_model(max(0.0, leg_extension), self.gravity)
+            mdl = self.params.balance_model(max(0.0, leg_extension), self.gravity)
+            self._model = dict(mdl, m=float(mdl["m"]), c=float(mdl["c"]), Iw=float(mdl["Iw"]),
+                               I0=tuple(float(v) for v in mdl["I0"]),
+                               Tc=tuple(float(v) for v in mdl["Tc"]))
         return self._model
 
     def _lean_target(self, quaternion):
@@ -227,6 +232,8 @@ class BalanceController:
 
     # --- the law ----------------------------------------------------------------------------
     def update(self, t, quaternion, gyro, wheel_speeds, leg_extension=0.0, leg_speed=0.0):
+        """One step of the law (module docstring). Plain floats per plane: at 500 Hz numpy's
+        per-call cost on 2-vectors was most of this function's time."""
         cfg = self.config
         if self.first_start_t is None:
             self.start(t)
@@ -235,51 +242,60 @@ class BalanceController:
             self.captured = self.capture_offset(quaternion, gyro)
         dt = 0.0 if self.t_last is None else min(max(t - self.t_last, 0.0), 0.02)
         self.t_last = t
-        theta = np.array(lean_angles(quaternion))
-        thd = np.asarray(gyro[:2], float)
-        w = np.asarray(wheel_speeds, float)
+        theta = lean_angles(quaternion)
+        thd = (float(gyro[0]), float(gyro[1]))
+        w_r, w_l = float(wheel_speeds[0]), float(wheel_speeds[1])
         mdl = self.model(leg_extension)
         mgc = mdl["m"] * mdl["g"] * mdl["c"]
         i0, iw, tc = mdl["I0"], mdl["Iw"], mdl["Tc"]
-        w_v = self.b @ w
-        m_meas = ((i0 + iw) * thd + iw * w_v) / mgc
+        b = self._b_rows
+        w_v = (b[0][0] * w_r + b[0][1] * w_l, b[1][0] * w_r + b[1][1] * w_l)
         target = self._lean_target(quaternion)
         frozen = target is not None or any(abs(r.phi) > 1e-3 or abs(r.m_ref) > 1e-3 for r in self.refs)
-        state = BalanceState(lean=theta, lean_target=np.zeros(2) if target is None else target)
-        tau_v = np.zeros(2)
+        tau_v, m_meas, offset = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
         for i in range(2):
-            # gravity torque about body axis i is m g c sin(a_i) cos(theta_j) (paper eq. 4)
-            mgc_i = mgc * math.cos(theta[1 - i])
-            kdd, kd, km = triple_pole_gains(cfg.lam, tc[i])
-            p_o = self._observer_ratio(t) * cfg.lam / tc[i]
-            delta = self.observers[i].update(dt, m_meas[i], theta[i], p_o, frozen)
-            if self.external_offset is not None:
-                delta = self.observers[i].delta = float(self.external_offset[i])
-            phi_target = 0.0 if target is None else target[i] - delta
-            leak = cfg.reference_leak if target is None else 0.0
-            m_ref, md_ref, mdd_ref, m3_ref = self.refs[i].step(dt, phi_target, cfg.lean_time, leak)
-            a = theta[i] - delta
-            scale = mgc_i / mgc
-            md, mdd = scale * math.sin(a), scale * math.cos(a) * thd[i]
-            m3 = m3_ref + kdd * (mdd - mdd_ref) + kd * (md - md_ref) + km * (m_meas[i] - m_ref)
-            thdd = (m3 / scale + math.sin(a) * thd[i] ** 2) / math.cos(a)
-            tau_v[i] = mgc_i * math.sin(a) - i0[i] * thdd
-            state.offset[i] = delta
+            m_meas[i] = ((i0[i] + iw) * thd[i] + iw * w_v[i]) / mgc
+            tau_v[i], offset[i] = self._plane(i, dt, t, theta, thd, m_meas[i], mgc, i0[i], tc[i],
+                                              target, frozen)
         if cfg.compensate_gyro:
-            h = iw * (w[0] * self.axes[0] + w[1] * self.axes[1])
-            tau_v += float(gyro[2]) * np.array([h[1], -h[0]])
-        state.virtual_torque = tau_v
-        tau = self.b_inv @ tau_v
+            h = iw * (w_r * self.axes[0] + w_l * self.axes[1])
+            tau_v[0] += float(gyro[2]) * float(h[1])
+            tau_v[1] -= float(gyro[2]) * float(h[0])
+        bi = self._b_inv_rows
+        tau = [bi[0][0] * tau_v[0] + bi[0][1] * tau_v[1], bi[1][0] * tau_v[0] + bi[1][1] * tau_v[1]]
         blend = 1.0 if cfg.handover_time <= 0 else min(1.0, (t - self.start_t) / cfg.handover_time)
-        tau = blend * tau + (1.0 - blend) * self.start_torques
-        peak = float(np.max(np.abs(tau)))
+        tau = [blend * tau[k] + (1.0 - blend) * float(self.start_torques[k]) for k in range(2)]
+        state = BalanceState(lean=np.array(theta), offset=np.array(offset),
+                             lean_target=np.zeros(2) if target is None else np.asarray(target, float),
+                             virtual_torque=np.array(tau_v))
+        peak = max(abs(tau[0]), abs(tau[1]))
         if peak > cfg.torque_limit:
-            tau *= cfg.torque_limit / peak
+            tau = [v * (cfg.torque_limit / peak) for v in tau]
             state.saturated = True
-        state.lean_reached = self._check_lean_reached(t, theta, target)
-        efforts = {"wheel_right": float(tau[0]), "wheel_left": float(tau[1]),
-                   "leg": self._leg_force(theta, leg_extension, leg_speed, mdl["g"])}
+        state.lean_reached = self._check_lean_reached(t, state.lean, target)
+        efforts = {"wheel_right": tau[0], "wheel_left": tau[1],
+                   "leg": self._leg_force(state.lean, leg_extension, leg_speed, mdl["g"])}
         return efforts, state
+
+    def _plane(self, i, dt, t, theta, thd, m_meas, mgc, i0, tc, target, frozen):
+        """Virtual torque and balance offset of plane i (0: roll about x, 1: pitch about y)."""
+        cfg = self.config
+        # gravity torque about body axis i is m g c sin(a_i) cos(theta_j) (paper eq. 4)
+        mgc_i = mgc * math.cos(theta[1 - i])
+        kdd, kd, km = triple_pole_gains(cfg.lam, tc)
+        p_o = self._observer_ratio(t) * cfg.lam / tc
+        delta = self.observers[i].update(dt, m_meas, theta[i], p_o, frozen)
+        if self.external_offset is not None:
+            delta = self.observers[i].delta = float(self.external_offset[i])
+        phi_target = 0.0 if target is None else float(target[i]) - delta
+        leak = cfg.reference_leak if target is None else 0.0
+        m_ref, md_ref, mdd_ref, m3_ref = self.refs[i].step(dt, phi_target, cfg.lean_time, leak)
+        a = theta[i] - delta
+        scale = mgc_i / mgc
+        md, mdd = scale * math.sin(a), scale * math.cos(a) * thd[i]
+        m3 = m3_ref + kdd * (mdd - mdd_ref) + kd * (md - md_ref) + km * (m_meas - m_ref)
+        thdd = (m3 / scale + math.sin(a) * thd[i] ** 2) / math.cos(a)
+        return mgc_i * math.sin(a) - i0 * thdd, delta
 
     def _observer_ratio(self, t):
         """Faster observer poles while the offset is being learnt from scratch (no capture)."""
