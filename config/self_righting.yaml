@@ -25,12 +25,15 @@ self_righting_controller:
     righted_wheel_speed: 30.0           # ... and both wheels below this (rad/s, momentum left to balance) ...
     righted_dwell: 0.3                  # ... for this long (s) ...
     righted_estimate_agreement_deg: 1.0 # ... with the estimator's tilt this close to ours
-    level_on_wheels: true               # lying still on both wheels: body y (axle midline) level by geometry, not the accelerometer
+    level_on_rest: true                 # lying still: level on the rest attitude from the geometry (not the biased accelerometer) ...
+    rest_within_deg: 5.0                # ... if the accelerometer agrees within this (deg); else accelerometer with body y level
     level_time: 0.1                     # s: own attitude levelled on the accelerometer, still and settling
     attitude_blend_time: 0.5            # s: own (gyro) attitude pulled toward the estimate, standing ...
     attitude_blend_within_deg: 5.0      # ... once the estimate is back within this of it
     still_rate: 0.3                     # rad/s: "still" while settling or after a failed attempt
     still_time: 0.3                     # s
+    settle_rock_damping: 0.2            # N m per rad/s: settling on a side, the wheels damp the body's rocking about body y (0 = off) ...
+    settle_rock_torque: 0.3             # ... with at most this virtual torque (N m)
     settle_timeout: 2.0                 # s: start rolling anyway (on its side), else a failed attempt
     lying_tilt_deg: 60.0                # back on its side: tilt above this
     leg_kp: 1500.0                      # N/m driving the leg to its targets

@@ -38,6 +38,7 @@ import numpy as np
 from leap_control.balance import BalanceConfig, BalanceController
 from leap_control.control_common import lean_angles
 from leap_control.gyro_attitude import GyroAttitude, up_angle
+from leap_control.self_righting_rest import nearest_rest, rest_up_directions
 from leap_control.rolling import (RollingConfig, RollingController, SaturatedPI, SideGeometry,
                                   lying_side, rotation_from_quaternion, yaw_rate)
 
@@ -75,14 +76,19 @@ class SelfRightingConfig:
     righted_dwell: float = 0.3       # ... for this long (s) ...
     righted_estimate_agreement_deg: float = 1.0  # ... with the estimator's tilt this close to ours
     level_time: float = 0.1          # s: own attitude levelled on the accelerometer, still and settling
-    level_on_wheels: bool = True     # lying still on a side, body y (the axle midline) is level:
-                                     # both wheels rest on the ground. Taken from the geometry
-                                     # rather than the accelerometer, whose bias (20 mg) would
-                                     # tilt it by ~1 deg, a roll error at the catch.
+    level_on_rest: bool = True       # lying still on a side, level on the rest attitude the
+                                     # geometry gives (self_righting_rest) rather than on the
+                                     # accelerometer, whose bias (20 mg, ~1 deg) becomes a roll
+                                     # and pitch error at the catch ...
+    rest_within_deg: float = 5.0     # ... when the accelerometer agrees within this; else on the
+                                     # accelerometer with body y (the axle midline) level
     attitude_blend_time: float = 0.5  # s: own (gyro) attitude pulled toward the estimate, standing ...
     attitude_blend_within_deg: float = 5.0  # ... once the estimate is back within this of it
     still_rate: float = 0.3          # rad/s: "still" while settling or after a failed attempt
     still_time: float = 0.3          # s
+    settle_rock_damping: float = 0.2  # N m per rad/s: settling on a side, the wheels damp the
+                                      # body's rocking about body y (0 = off) ...
+    settle_rock_torque: float = 0.3   # ... with at most this virtual torque (N m)
     settle_timeout: float = 2.0      # s: start rolling anyway (on its side), else a failed attempt
     lying_tilt_deg: float = 60.0     # back on its side: tilt above this
     leg_kp: float = 1500.0           # N/m driving the leg to its targets
@@ -139,6 +145,7 @@ class SelfRighting:
         self.balance = BalanceController(params, balance_config or BalanceConfig(), gravity)
         self.gravity = gravity
         self._shaping_table = self._pitch_table(params, gravity)
+        self._rests = {side: rest_up_directions(params, side) for side in (1, -1)}
         self.reset(0.0)
 
     def _pitch_table(self, params, gravity, n=19):
@@ -166,6 +173,7 @@ class SelfRighting:
         self.estimate = None
         self.waiting_for = []        # righted conditions not met yet, while standing
         self.history = []            # (t, phase) of each phase change
+        self.rolling.reset()
         self._enter("settle", t)
 
     # --- bookkeeping ---------------------------------------------------------------------------
@@ -194,8 +202,18 @@ class SelfRighting:
         if self.attempt >= self.cfg.max_attempts:
             self._enter("failed", t)
             return "righting_failed"
+        self.rolling.reset()
         self._enter("settle", t)
         return None
+
+    def _rest_level(self, side, accel):
+        """The specific force to level on, lying still on ``side``: the geometric rest attitude's
+        up direction (its magnitude) if the accelerometer is within ``rest_within_deg`` of it,
+        else the accelerometer with its body-y part removed (both wheels down: y is level)."""
+        rest = nearest_rest(self._rests[side], accel, self.cfg.rest_within_deg)
+        if rest is None:
+            return axle_level(accel)
+        return rest * float(np.linalg.norm(accel))
 
     def _still(self, t, gyro):
         if float(np.linalg.norm(gyro)) > self.cfg.still_rate:
@@ -208,6 +226,19 @@ class SelfRighting:
     # --- efforts ---------------------------------------------------------------------------------
     def _leg_to(self, target, ext, rate, feedforward=0.0):
         return feedforward + self.cfg.leg_kp * (target - ext) - self.cfg.leg_kd * rate
+
+    def _settle_wheels(self, t, dt, rot, gyro, wheel_speeds, ext, rate):
+        """Wheels held to the body; lying on a side, plus a damper on the body's rocking (its
+        rate about body y, the axles' direction). After a fall the robot rocks on its rims and
+        bounces off its end for seconds (its CoM is 8 mm from the axle line), and a run-up
+        started while rocking yaws and slides sideways, which the foot strike turns into roll."""
+        wheels = self._hold_wheels(wheel_speeds, dt)
+        if self.cfg.settle_rock_damping > 0.0 and lying_side(rot):
+            tau_y = self.cfg.settle_rock_damping * float(gyro[1])
+            cap = self.cfg.settle_rock_torque
+            damp = self.balance.b_inv @ np.array([0.0, max(-cap, min(cap, tau_y))])
+            wheels = [wheels[0] + float(damp[0]), wheels[1] + float(damp[1])]
+        return wheels
 
     def _hold_wheels(self, wheel_speeds, dt):
         return [loop.update(0.0, float(w), dt) for loop, w in zip(self.hold, wheel_speeds)]
@@ -246,8 +277,8 @@ class SelfRighting:
         elif self.phase in ("settle", "failed"):
             still = float(np.linalg.norm(gyro)) < self.cfg.still_rate
             tau = self.cfg.level_time if still else 1e9
-            if still and self.cfg.level_on_wheels and lying_side(rot):
-                accel = axle_level(accel)
+            if still and self.cfg.level_on_rest and lying_side(rot):
+                accel = self._rest_level(lying_side(rot), accel)
             quaternion = self.attitude.level(dt, gyro, accel, tau)
             rot = rotation_from_quaternion(quaternion)
         else:
@@ -266,7 +297,7 @@ class SelfRighting:
         return {"wheel_right": float(wheels[0]), "wheel_left": float(wheels[1]), "leg": float(leg)}, event
 
     def _phase_settle(self, t, dt, elapsed, tilt, rot, q, gyro, w, ext, rate):
-        wheels = self._hold_wheels(w, dt)
+        wheels = self._settle_wheels(t, dt, rot, gyro, w, ext, rate)
         leg = self._leg_to(0.0, ext, rate) - 3.0
         if tilt < self.cfg.catch_tilt_deg:
             self._start_stand(t, ext)
