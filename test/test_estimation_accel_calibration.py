@@ -148,3 +148,38 @@ def test_sim_balancing_30_s_with_a_calibrated_accelerometer_tilt_rms(seed):
     assert np.linalg.norm(true_bias) > 5 * MG                  # there was something to calibrate
     assert not fell
     assert rms < 0.5
+
+
+def test_cli_fits_a_recorded_bag_and_writes_the_params_file(tmp_path, capsys):
+    """leap-accel-calibrate --bag: /imu/data_raw of 6 held poses (35 mg bias) -> params file."""
+    pytest.importorskip("rosbags")
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+    from leap_estimation.accel_calibrate import main
+    bias = np.array([35 * MG, -20 * MG, 15 * MG])
+    stream = still_stream(tilted(AXES, 3), lambda up: G * up + bias, seconds=1.2, move=0.3)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    T = store.types
+    v3 = T["geometry_msgs/msg/Vector3"]
+    bag = tmp_path / "calib"
+    with Writer(bag, version=8, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/imu/data_raw", "sensor_msgs/msg/Imu", typestore=store)
+        for t, g, f in stream:
+            ns = 1_000_000_000 + int(round(t * 1e9))
+            hdr = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](
+                sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000), frame_id="imu_link")
+            m = T["sensor_msgs/msg/Imu"](
+                header=hdr, orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+                orientation_covariance=np.array([-1.0] + [0.0] * 8),
+                angular_velocity=v3(x=float(g[0]), y=float(g[1]), z=float(g[2])),
+                angular_velocity_covariance=np.zeros(9),
+                linear_acceleration=v3(x=float(f[0]), y=float(f[1]), z=float(f[2])),
+                linear_acceleration_covariance=np.zeros(9))
+            w.write(conn, ns, store.serialize_cdr(m, "sensor_msgs/msg/Imu"))
+    out = tmp_path / "accel_calibration.yaml"
+    assert main(["--bag", str(bag), "-o", str(out)]) == 0
+    assert "pose 6:" in capsys.readouterr().out
+    params = yaml.safe_load(out.read_text())["attitude_estimator"]["ros__parameters"]
+    assert np.abs(np.array(params["accel_bias"]) - bias).max() < 0.5 * MG
+    assert main(["--bag", str(bag), "-o", str(out)]) == 1        # refuses to overwrite
+    EstimatorPipeline(RobotParams.load(), PipelineConfig(**params))   # valid for the estimator

@@ -7,6 +7,7 @@ PACKAGE = 'leap_estimation'
 EXECUTABLES = [
     'attitude_estimator = leap_estimation.estimator_node:main',
     'leap-replay = leap_estimation.replay:main',
+    'leap-accel-calibrate = leap_estimation.accel_calibrate:main',
 ]
 
 if __name__ == "__main__":
