@@ -8,13 +8,15 @@ The graph: ``hardware_driver`` (leap_hardware, config/robot.yaml + config/hardwa
 ``teleop_joy`` with ``--teleop`` (config/teleop_<layout>.yaml). ``--fake-hardware`` puts the
 driver on its bus-level fakes (everything runs, nothing moves): a dry run of the launch.
 
-By default (``--arrangement compose``, also ``--compose``) the nodes share one process and pass
-messages in memory, paced to the wall clock: the fastest correct arrangement on a 2-core machine
-(doc/latency.md: sensor-to-command p99 0.7-1.9 ms at moderate load and no missed period, against
-p99 35-40 ms and 99 % of the periods missed with every node its own process over DDS). ``processes`` runs every node as its own
-process over DDS, ``stack`` the estimator, supervisor and controllers in one process beside the
-driver, ``one`` all nodes in one process over DDS. ``--fake-hardware --duration S`` runs composed
-as fast as the CPU allows (a quick dry run).
+By default (``--arrangement one``) every node runs in one process: messages between them are
+passed by reference (intra-process delivery, doc/runtime.md), so the sensor-to-command chain runs
+in one wake-up, and every topic is still on DDS for ``ros2 topic``, ``ros2 bag``, Foxglove and
+``joy_node`` beside it. Measured against the fully composed executor in the same sitting it is as
+fast (doc/latency.md); every node its own process over DDS is not (p99 10-35 ms on 2 cores).
+``processes`` runs every node as its own process, ``stack`` the estimator, supervisor and
+controllers in one process beside the driver, ``compose`` (also ``--compose``) all in the composed
+executor, messages in memory only and invisible to outside tools, paced to the wall clock.
+``--fake-hardware --duration S`` runs composed as fast as the CPU allows (a quick dry run).
 """
 import argparse
 import sys
@@ -29,7 +31,7 @@ LAYOUTS = ("xbox", "ps")
 
 
 ARRANGEMENTS = ("processes", "stack", "one")        # process-mode arrangements (see arrange)
-DEFAULT_ARRANGEMENT = "compose"
+DEFAULT_ARRANGEMENT = "one"
 STACK_GROUP = "control_stack"
 
 
@@ -87,12 +89,14 @@ def main(argv=None):
     parser.add_argument("--autostart", choices=("unconfigured", "inactive", "active"),
                         help="override hardware.yaml's autostart (see doc/hardware.md)")
     parser.add_argument("--arrangement", choices=("compose",) + ARRANGEMENTS, default=DEFAULT_ARRANGEMENT,
-                        help="compose (default: one process, messages in memory, wall-clock paced), "
-                             "processes (one per node, DDS), stack or one (see doc/latency.md)")
+                        help="one (default: all nodes in one process, intra-process delivery, topics "
+                             "on DDS), processes (one per node), stack, or compose (in memory only, "
+                             "wall-clock paced); see doc/latency.md")
     add_common_arguments(parser)
     args = parser.parse_args(argv)
     specs = build_specs(args.teleop, args.fake_hardware, args.autostart)
-    compose = args.compose or args.arrangement == "compose"
+    # --duration is a composed dry run (a process launch runs until Ctrl-C)
+    compose = args.compose or args.arrangement == "compose" or args.duration is not None
     if not compose:
         arrange(specs, args.arrangement, [executable for _, executable, _, _ in STACK])
     real_time = args.real_time or (compose and not (args.fake_hardware and args.duration is not None))
