@@ -272,6 +272,14 @@ class BalancePoint:
         self.limit = limit
         self.mean, self.samples = None, 0
 
+    @classmethod
+    def for_gravity(cls, model_lean, gravity):
+        """Time constant, stillness rate and samples scaled with the balance's time scale,
+        ``sqrt(9.81 / g)`` (g <= 0: measured, 1 g assumed): at 0.113 m/s^2 the robot balances 9x
+        slower and a 0.5 s mean would be a snapshot of its slow sway (measured: 1-2 deg off)."""
+        scale = math.sqrt(9.81 / gravity) if gravity > 0 else 1.0
+        return cls(model_lean, time_constant=0.5 * scale, still_rate=0.2 / scale, min_samples=int(250 * scale))
+
     def update(self, lean, gyro):
         """One balancing sample: estimated lean (body x, y; rad) and body rates (rad/s)."""
         lean, gyro = np.asarray(lean, float), np.asarray(gyro, float)
