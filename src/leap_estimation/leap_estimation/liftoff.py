@@ -67,7 +67,9 @@ class LiftoffDetector:
 
     While the foot is loaded, the leg inside its stroke and the kinematic velocity agrees with
     the IMU-integrated one (within ``tolerance`` per sample: a foot leaving the ground while the
-    leg is still driven breaks the agreement), the velocity is the stance kinematics; from then
+    leg is still driven breaks the agreement; over the first ``SETTLE_SAMPLES`` pushing samples a
+    disagreement only restarts from the kinematics: the foot is still being planted), the
+    velocity is the stance kinematics; from then
     (or the end stop) on (the foot is yanked off the ground, its momentum shared with
     the body) and after the push it is the last kinematic velocity integrated with the IMU,
     ``v += (R f - g e_z) dt``. The first unloaded sample after a clear push is liftoff. A
@@ -76,6 +78,9 @@ class LiftoffDetector:
     """
 
     PUSH_SAMPLES = 3      # samples above push_accel before an unloaded one can be liftoff
+    SETTLE_SAMPLES = 10   # pushing samples before a disagreement means the foot left: at low
+                          # gravity the push can start with the foot just above the ground, and
+                          # the encoder-rate of the foot slamming down is no body velocity
 
     def __init__(self, gravity=9.81, stroke=math.inf, unloaded_accel=None, push_accel=None,
                  end_margin=0.002, leg_fraction=0.0, accel_saturation=155.0, tolerance=0.15):
@@ -116,9 +121,10 @@ class LiftoffDetector:
         self.t_prev = t
         if loaded and ext < self.stroke - self.end_margin and not self.foot_left:
             v_kin = stance_velocity(q, body_rates, foot_to_base, ext_rate)
-            if self.v is not None and self.pushed and float(np.linalg.norm(v_kin - self.v)) > self.tolerance:
+            disagree = self.v is not None and self.pushed and float(np.linalg.norm(v_kin - self.v)) > self.tolerance
+            if disagree and self.pushed >= self.SETTLE_SAMPLES:
                 self.foot_left = True        # kinematics and IMU disagree: the foot is off the ground
-            else:
+            else:                            # (early in the push: the foot is still being planted)
                 self.v = v_kin
         self.pushed += norm > self.push_accel
         if not loaded and self.pushed >= self.PUSH_SAMPLES and self.v is not None:

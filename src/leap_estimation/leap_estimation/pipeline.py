@@ -114,8 +114,11 @@ class EstimatorPipeline:
         ext = joints["leg"][0] if joints else 0.0
         pivot = self.imu_offset - self.robot.foot_point(ext) if self.mode in PIVOT_MODES else None
         still = self.mode in STILL_MODES
+        learning = self.ukf.gravity_learning
         if not self.ukf.update(t, gyro, accel, now=now, pivot_to_imu=pivot, may_be_still=still):
             return None
+        if learning and not self.ukf.gravity_learning:
+            self._heading_after_gravity_learnt()
         self.samples += 1
         q, rates = self.ukf.quaternion, self.ukf.rates.copy()
         est = ImuEstimate(t, q, rates, np.array(accel, dtype=float), self.ukf.covariance[:3, :3],
@@ -123,6 +126,19 @@ class EstimatorPipeline:
         if joints is not None:
             self._joint_outputs(est, joints, ext)
         return est
+
+    def _heading_after_gravity_learnt(self):
+        """At low gravity the filter starts from one accelerometer sample that is tens of degrees
+        off (noise ~half of g on Enceladus); when the measured gravity restarts the tilt, the
+        heading carried over from that start is as wrong (measured: 25 deg of yaw, so a jump
+        leaves 25 deg sideways). The robot was still while gravity was measured, so the heading is
+        restarted too (zero twist about world z, as the start-up calibration does). Where one
+        sample's tilt is good (above ~1.3 m/s^2), nothing changes."""
+        p = self.ukf.p
+        one_sample = 2.0 * p.accel_noise_density * math.sqrt(0.5 / 0.002) / p.gravity
+        if one_sample > p.initial_tilt_std:
+            up = quat.up_in_body(np.array(self.ukf.q_ref, dtype=float))
+            self.ukf.q_ref = tuple(quat.tilt_from_up(up).tolist())
 
     def _sensor_covariances(self):
         p = self.ukf.p
