@@ -6,6 +6,8 @@
     terrain: {type: flat}        # optional ({type: flat}); or {type: step, height, distance, heading_deg}
     initial_pose: upright        # optional (upright): upright | lying | lying_narrow
     seed: 0                      # optional (0): sensor noise seed
+    sim: {imu.accel_bias_mg: 0.2}  # optional ({}): sim_bridge IMU parameters (imu.<ImuSpec field>),
+                                 # e.g. a calibrated IMU's residual biases (an extension of the contract)
     events:                      # optional ([]): each {t: s, <one kind>: value}
       - {t: 0.0, mode_request: balance}
 
@@ -21,10 +23,13 @@ import math
 from dataclasses import dataclass, field
 
 from leap_msgs_py.runtime.parameters import read_yaml
+from leap_sim.sensors import ImuSpec
 from leap_sim.world import validate_terrain
 
 REQUIRED = ("name", "duration")
-OPTIONAL = {"gravity": 9.81, "terrain": {"type": "flat"}, "initial_pose": "upright", "seed": 0, "events": []}
+OPTIONAL = {"gravity": 9.81, "terrain": {"type": "flat"}, "initial_pose": "upright", "seed": 0, "events": [],
+            "sim": {}}
+SIM_KEYS = tuple(f"imu.{k}" for k in ImuSpec.__dataclass_fields__)
 POSES = ("upright", "lying", "lying_narrow")
 MODE_REQUESTS = ("roll", "stand", "balance", "jump", "lie_down", "stop")
 EVENT_KINDS = ("mode_request", "jump_velocity", "jump_goal", "angular_impulse", "cmd_vel", "joy", "estop", "path")
@@ -51,11 +56,13 @@ class Scenario:
     seed: int = 0
     events: list = field(default_factory=list)
     path: str = ""
+    sim: dict = field(default_factory=dict)
 
     def bridge_parameters(self):
         """The sim_bridge parameters this scenario sets."""
         out = {"gravity": self.gravity, "initial_pose": self.initial_pose, "seed": self.seed}
         out.update({f"terrain.{k}": v for k, v in self.terrain.items()})
+        out.update(self.sim)
         return out
 
 
@@ -165,7 +172,18 @@ def parse(data, path="<scenario>"):
         raise ScenarioError(f"{path}: 'events' must be a list, got {values['events']!r}")
     events = [_event(e, f"{path}: events[{i}]", duration) for i, e in enumerate(values["events"])]
     events.sort(key=lambda e: e.t)          # stable: same-time events keep file order
-    return Scenario(values["name"], duration, gravity, terrain, values["initial_pose"], seed, events, str(path))
+    return Scenario(values["name"], duration, gravity, terrain, values["initial_pose"], seed, events, str(path),
+                    _sim_parameters(values["sim"], f"{path}: 'sim'"))
+
+
+def _sim_parameters(value, where):
+    """The optional ``sim`` mapping: sim_bridge IMU parameters (numbers), by their full name."""
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{where} must be a mapping like {{imu.accel_bias_mg: 0.2}}, got {value!r}")
+    for k in value:
+        if k not in SIM_KEYS:
+            raise ScenarioError(f"{where}: unknown key '{k}' (expected {', '.join(SIM_KEYS)})")
+    return {k: _number(v, f"{where}.{k}", 0.0) for k, v in value.items()}
 
 
 def load(path):
