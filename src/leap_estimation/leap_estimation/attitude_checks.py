@@ -80,9 +80,7 @@ class StillCalibration:
     def _restart(self, t):
         self._t0 = t
         self._n = 0
-        self._sum_w = np.zeros(3)
-        self._sum_w2 = np.zeros(3)
-        self._sum_f = np.zeros(3)
+        self._sums = [0.0] * 9          # gyro, gyro^2, accel per axis (floats: hot path)
 
     def add(self, t, gyro, accel):
         if not self.active:
@@ -97,15 +95,22 @@ class StillCalibration:
         if self._t0 is None:
             self._restart(t)
         self._n += 1
-        self._sum_w += gyro
-        self._sum_w2 += gyro * gyro
-        self._sum_f += accel
+        s, (wx, wy, wz), (fx, fy, fz) = self._sums, gyro, accel
+        s[0] += wx
+        s[1] += wy
+        s[2] += wz
+        s[3] += wx * wx
+        s[4] += wy * wy
+        s[5] += wz * wz
+        s[6] += fx
+        s[7] += fy
+        s[8] += fz
         if t - self._t0 < p.calibration_time:
             return None
         n = self._n
-        mean_w = self._sum_w / n
-        var_w = np.maximum(self._sum_w2 / n - mean_w * mean_w, 0.0)
-        mean_f = self._sum_f / n
+        mean_w = np.array(s[0:3]) / n
+        var_w = np.maximum(np.array(s[3:6]) / n - mean_w * mean_w, 0.0)
+        mean_f = np.array(s[6:9]) / n
         moving = np.any(np.sqrt(var_w) > p.still_gyro_std)
         off_g = abs(np.linalg.norm(mean_f) - p.gravity) > p.still_accel_tol * p.gravity
         if moving or off_g:

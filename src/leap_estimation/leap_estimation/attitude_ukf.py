@@ -188,8 +188,8 @@ class AttitudeUKF:
 
     # ---- the filter step ---------------------------------------------------------------------
     def update(self, t, gyro, accel, now=None, pivot_to_imu=None, may_be_still=True):
-        gyro = [float(v) for v in gyro]
-        accel = [float(v) for v in accel]
+        gyro = gyro.ravel().tolist() if isinstance(gyro, np.ndarray) else [float(v) for v in gyro]
+        accel = accel.ravel().tolist() if isinstance(accel, np.ndarray) else [float(v) for v in accel]
         verdict = self.checks.check(float(t), gyro, accel, self.last_t, now)
         if verdict == "reanchor":
             self.last_t = t
@@ -364,7 +364,7 @@ class AttitudeUKF:
     def _calibrate(self, t, gyro, accel):
         if not self.calibration.active:
             return
-        result = self.calibration.add(t, np.array(gyro), np.array(accel))
+        result = self.calibration.add(t, gyro, accel)
         if result is None:
             return
         bias, bias_var, up, reset_yaw = result
