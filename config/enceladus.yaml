@@ -14,6 +14,8 @@ attitude_estimator:
 jump_controller:
   ros__parameters:
     gravity: 0.113
+    launch_tolerance_deg: 0.0     # the gentle lean tips at ~0.1 rad/s when the push fires: no lead (0.5 fired 0.7 deg steep)
+    speed_scale: 1.015            # the slow 60 mm push leaves 1.5 % under its leg-speed target (measured, seed 0)
 flight_controller:
   ros__parameters:
     gravity: 0.113
