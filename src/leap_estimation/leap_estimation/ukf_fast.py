@@ -67,7 +67,7 @@ class FastMerwe(MerweScaledSigmaPoints):
 
 
 def left_entries(p):
-    """The 16 entries (row-major) of L(p), p (x) s = L(p) s, for one quaternion (x, y, z, w)."""
+    """The 16 entries (row-major, a tuple) of L(p), p (x) s = L(p) s, for one quaternion (x, y, z, w)."""
     px, py, pz, pw = p
     return (pw, -pz, py, px, pz, pw, -px, py, -py, px, pw, pz, -px, -py, -pz, pw)
 
@@ -108,7 +108,7 @@ class FastUKF(UnscentedKalmanFilter):
     (isotropic variance), ``h([e, b]) = R(chart(e) (x) q_ref)^T e_z``.
 
     The chart 2 v / w of a product does not depend on the scale of its factors, so ``exp(phi)``
-    enters as ``exp(phi) / cos(|phi| / 2) = (phi tan(|phi| / 2) / |phi|, 1)`` and ``chart(e)`` as
+    enters as ``exp(phi) / cos(|phi| / 2) = (h tan|h| / |h|, 1)`` with ``h = phi / 2``, and ``chart(e)`` as
     ``(e, 2)``. The update works on one buffer per sigma point, ``[h (3), 2, e (3), b (3)]``: one
     weighted mean and one product give the innovation covariance and the cross covariance
     together (residuals from the sigma points' weighted mean, which is ``x`` to rounding).
@@ -118,27 +118,28 @@ class FastUKF(UnscentedKalmanFilter):
         super().__init__(*args, **kwargs)
         n = self._num_sigmas
         self._phi = np.empty((n, 4))
-        self._phi[:, 3] = 1e-150          # |phi|^2 + 1e-300: no 0/0 at zero rate, exact otherwise
+        self._phi[:, 3] = 1e-150          # |phi/2|^2 + 1e-300: no 0/0 at zero rate, exact otherwise
         self._expq = np.empty((n, 4))
         self._expq[:, 3] = 1.0
         self._ones4 = np.ones(4)
-        self._left = np.empty((4, 4))     # per-step constants, filled in place
-        self._right = np.empty((4, 4))
+        self._quat_matrices = np.empty((2, 4, 4))      # L(q_ref), Rm(q_next^-1): filled in place
+        self._quat_flat = self._quat_matrices.reshape(32)
+        self._left_T, self._right_T = self._quat_matrices[0].T, self._quat_matrices[1].T
         self._rot = np.empty((3, 3))
+        self._rot_flat = self._rot.reshape(9)
         self._rows = np.empty((n, 4 + self._dim_x))
         self._rows[:, 3] = 2.0
         self._sigmas_view = self._rows[:, 4:]
 
     def predict(self, dt=None, UT=None, fx=None, q_ref=None, q_ref_next=None, omega=None):
         sig = self.points_fn.sigma_points(self.x, self.P)
-        self._left.reshape(16)[:] = left_entries(q_ref)
         qn = q_ref_next
-        self._right.reshape(16)[:] = right_entries((-qn[0], -qn[1], -qn[2], qn[3]))
-        phi, expq = self._phi, self._expq
-        np.subtract((omega[0] * dt, omega[1] * dt, omega[2] * dt), sig[:, 3:] * dt, out=phi[:, :3])
+        self._quat_flat[:] = left_entries(q_ref) + right_entries((-qn[0], -qn[1], -qn[2], qn[3]))
+        phi, expq, h = self._phi, self._expq, 0.5 * dt          # phi: half the rotation vector
+        np.subtract((omega[0] * h, omega[1] * h, omega[2] * h), sig[:, 3:] * h, out=phi[:, :3])
         th = np.sqrt((phi * phi) @ self._ones4)
-        np.multiply(phi[:, :3], (np.tan(th * 0.5) / th)[:, None], out=expq[:, :3])
-        step = (expq @ self._right.T) @ self._left.T            # q_ref (x) exp (x) q_next^-1
+        np.multiply(phi[:, :3], (np.tan(th) / th)[:, None], out=expq[:, :3])
+        step = (expq @ self._right_T) @ self._left_T            # q_ref (x) exp (x) q_next^-1
         n = len(sig)
         err = (sig[:, :3, None] * step[:, None, :]).reshape(n, 12) @ _CHART_PRODUCT + step
         np.multiply(err[:, :3], (2.0 / err[:, 3])[:, None], out=sig[:, :3])
@@ -156,7 +157,7 @@ class FastUKF(UnscentedKalmanFilter):
             self._sigmas_view[:] = self.sigmas_f
         u = rows[:, 3:7]                                   # (2, e): chart(e) up to scale
         forms = (u[:, :, None] * u[:, None, :]).reshape(len(rows), 16) @ _UP_FORMS_W_FIRST
-        self._rot.reshape(9)[:] = rotation_matrix(q_ref)
+        self._rot_flat[:] = rotation_matrix(q_ref)
         np.matmul(forms[:, :3] / forms[:, 3:], self._rot, out=rows[:, :3])
         mean = self.Wm @ rows
         dev = rows - mean
