@@ -61,19 +61,26 @@ class BalanceOffsetObserver:
         self.m_hat, self.last_t = None, None
 
     def update(self, t, lean_xy, momentum_xy):
-        """Advance to time t (s) with leans (rad) and normalised momenta (s); returns the offset."""
-        lean = np.asarray(lean_xy, dtype=float)
-        m = np.asarray(momentum_xy, dtype=float)
-        if not (math.isfinite(t) and np.all(np.isfinite(lean)) and np.all(np.isfinite(m))):
+        """Advance to time t (s) with leans (rad) and normalised momenta (s); returns the offset.
+
+        (Two axes as Python floats: numpy's per-call cost would dominate at 500 Hz.)"""
+        try:
+            (lx, ly), (mx, my) = [float(v) for v in lean_xy], [float(v) for v in momentum_xy]
+        except (TypeError, ValueError):             # not 2 numbers each: ignored like NaN
+            lx = ly = mx = my = math.nan
+        if not (math.isfinite(t) and math.isfinite(lx + ly + mx + my)):
             self.ignored += 1
             return self.offset.copy()
         if self.m_hat is None or self.last_t is None or not (0.0 < t - self.last_t <= self.max_dt):
-            self.m_hat, self.last_t = m.copy(), t      # (re)start: M_hat from the measurement
+            self.m_hat, self.last_t = np.array((mx, my)), t      # (re)start: M_hat from the measurement
             return self.offset.copy()
         dt = t - self.last_t
         self.last_t = t
-        e = m - self.m_hat
-        p = self.p_o
-        self.m_hat = self.m_hat + dt * (np.sin(lean - self.offset) + 2.0 * p * e)
-        self.offset = np.clip(self.offset - dt * p * p * e, -self.max_offset, self.max_offset)
+        (hx, hy), (ox, oy) = self.m_hat.tolist(), self.offset.tolist()
+        ex, ey = mx - hx, my - hy
+        p, lim = self.p_o, self.max_offset
+        self.m_hat = np.array((hx + dt * (math.sin(lx - ox) + 2.0 * p * ex),
+                               hy + dt * (math.sin(ly - oy) + 2.0 * p * ey)))
+        k = dt * p * p
+        self.offset = np.array((min(max(ox - k * ex, -lim), lim), min(max(oy - k * ey, -lim), lim)))
         return self.offset.copy()
