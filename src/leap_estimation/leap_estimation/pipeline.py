@@ -61,6 +61,8 @@ class EstimatorPipeline:
         self.observer = BalanceOffsetObserver(cfg.observer_pole)
         self.odom = OdometryEstimator(robot, gravity=self.g)
         self.r_mount = mount_rotation(robot.get("imu.rotation_rpy"))
+        self._mount_rows = [tuple(row) for row in self.r_mount.tolist()]
+        self._mount_identity = bool(np.array_equal(self.r_mount, np.eye(3)))
         self.imu_offset = np.asarray(robot.get("imu.offset"), dtype=float)
         self.accel_correction = AccelCorrection(cfg.accel_bias, cfg.accel_scale)
         self.allocation = robot.allocation_matrix()
@@ -103,10 +105,8 @@ class EstimatorPipeline:
 
     def on_imu(self, t, gyro_imu, accel_imu, now=None):
         """Filter one raw sample (imu_link); returns an ImuEstimate, or None if it was dropped."""
-        gyro = self.r_mount @ np.asarray(gyro_imu, dtype=float) if len(gyro_imu) == 3 else gyro_imu
-        if len(accel_imu) == 3:
-            accel_imu = self.accel_correction.apply(accel_imu)
-        accel = self.r_mount @ np.asarray(accel_imu, dtype=float) if len(accel_imu) == 3 else accel_imu
+        gyro = self._to_base(gyro_imu)
+        accel = self._to_base(self.accel_correction.apply(accel_imu) if len(accel_imu) == 3 else accel_imu)
         joints = self._joint_values(t)
         if self.g != self.ukf.p.gravity:            # gravity being measured (parameter 0)
             self.g = self.ukf.p.gravity
@@ -120,9 +120,8 @@ class EstimatorPipeline:
         if learning and not self.ukf.gravity_learning:
             self._heading_after_gravity_learnt()
         self.samples += 1
-        q, rates = self.ukf.quaternion, self.ukf.rates.copy()
-        est = ImuEstimate(t, q, rates, np.array(accel, dtype=float), self.ukf.covariance[:3, :3],
-                          *self._sensor_covariances())
+        q, rates, P = self.ukf.quaternion, self.ukf.rates.copy(), self.ukf.covariance
+        est = ImuEstimate(t, q, rates, np.array(accel, dtype=float), P[:3, :3], *self._sensor_covariances(P))
         if joints is not None:
             self._joint_outputs(est, joints, ext)
         return est
@@ -140,10 +139,20 @@ class EstimatorPipeline:
             up = quat.up_in_body(np.array(self.ukf.q_ref, dtype=float))
             self.ukf.q_ref = tuple(quat.tilt_from_up(up).tolist())
 
-    def _sensor_covariances(self):
+    def _to_base(self, v):
+        """imu_link -> base_link of 3 values, as floats (numpy's per-call cost dominates on
+        3-vectors); other lengths are passed on for the filter's input checks to refuse."""
+        if len(v) != 3:
+            return v
+        a, b, c = float(v[0]), float(v[1]), float(v[2])
+        if self._mount_identity:
+            return [a, b, c]
+        return [r0 * a + r1 * b + r2 * c for r0, r1, r2 in self._mount_rows]
+
+    def _sensor_covariances(self, P):
         p = self.ukf.p
         dt = 0.002
-        gyro_var = p.gyro_noise_density ** 2 * 0.5 / dt + np.diag(self.ukf.covariance)[3:]
+        gyro_var = p.gyro_noise_density ** 2 * 0.5 / dt + P.diagonal()[3:]
         accel_var = p.accel_noise_density ** 2 * 0.5 / dt
         return np.diag(gyro_var), np.eye(3) * accel_var
 
