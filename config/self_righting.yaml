@@ -32,8 +32,6 @@ self_righting_controller:
     attitude_blend_within_deg: 5.0      # ... once the estimate is back within this of it
     still_rate: 0.3                     # rad/s: "still" while settling or after a failed attempt
     still_time: 0.3                     # s
-    settle_rock_damping: 0.2            # N m per rad/s: settling on a side, the wheels damp the body's rocking about body y (0 = off) ...
-    settle_rock_torque: 0.3             # ... with at most this virtual torque (N m)
     settle_timeout: 2.0                 # s: start rolling anyway (on its side), else a failed attempt
     lying_tilt_deg: 60.0                # back on its side: tilt above this
     leg_kp: 1500.0                      # N/m driving the leg to its targets

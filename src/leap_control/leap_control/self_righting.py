@@ -86,9 +86,6 @@ class SelfRightingConfig:
     attitude_blend_within_deg: float = 5.0  # ... once the estimate is back within this of it
     still_rate: float = 0.3          # rad/s: "still" while settling or after a failed attempt
     still_time: float = 0.3          # s
-    settle_rock_damping: float = 0.2  # N m per rad/s: settling on a side, the wheels damp the
-                                      # body's rocking about body y (0 = off) ...
-    settle_rock_torque: float = 0.3   # ... with at most this virtual torque (N m)
     settle_timeout: float = 2.0      # s: start rolling anyway (on its side), else a failed attempt
     lying_tilt_deg: float = 60.0     # back on its side: tilt above this
     leg_kp: float = 1500.0           # N/m driving the leg to its targets
@@ -227,19 +224,6 @@ class SelfRighting:
     def _leg_to(self, target, ext, rate, feedforward=0.0):
         return feedforward + self.cfg.leg_kp * (target - ext) - self.cfg.leg_kd * rate
 
-    def _settle_wheels(self, t, dt, rot, gyro, wheel_speeds, ext, rate):
-        """Wheels held to the body; lying on a side, plus a damper on the body's rocking (its
-        rate about body y, the axles' direction). After a fall the robot rocks on its rims and
-        bounces off its end for seconds (its CoM is 8 mm from the axle line), and a run-up
-        started while rocking yaws and slides sideways, which the foot strike turns into roll."""
-        wheels = self._hold_wheels(wheel_speeds, dt)
-        if self.cfg.settle_rock_damping > 0.0 and lying_side(rot):
-            tau_y = self.cfg.settle_rock_damping * float(gyro[1])
-            cap = self.cfg.settle_rock_torque
-            damp = self.balance.b_inv @ np.array([0.0, max(-cap, min(cap, tau_y))])
-            wheels = [wheels[0] + float(damp[0]), wheels[1] + float(damp[1])]
-        return wheels
-
     def _hold_wheels(self, wheel_speeds, dt):
         return [loop.update(0.0, float(w), dt) for loop, w in zip(self.hold, wheel_speeds)]
 
@@ -297,7 +281,7 @@ class SelfRighting:
         return {"wheel_right": float(wheels[0]), "wheel_left": float(wheels[1]), "leg": float(leg)}, event
 
     def _phase_settle(self, t, dt, elapsed, tilt, rot, q, gyro, w, ext, rate):
-        wheels = self._settle_wheels(t, dt, rot, gyro, w, ext, rate)
+        wheels = self._hold_wheels(w, dt)
         leg = self._leg_to(0.0, ext, rate) - 3.0
         if tilt < self.cfg.catch_tilt_deg:
             self._start_stand(t, ext)
