@@ -5,7 +5,8 @@ noisy IMU). What is asserted:
   reports ``righted`` with the wheels slowed down, and it is still balanced afterwards;
 * from lying on either side the machine ends, within the supervisor's 15 s, in exactly one result:
   ``righted`` while upright, or ``righting_failed`` with every effort zero from then on (seed 0
-  wide rights at ~3.2 s; seed 1 narrow fails its three attempts: doc/rolling.md; printed).
+  wide rights at 2.6 s, seed 1 narrow at 3.4 s, both on the first attempt: doc/rolling.md;
+  printed).
 """
 import math
 

@@ -19,16 +19,16 @@ Phases (one attempt)::
 
 An attempt fails when the robot is back on its side and still after ``brake``, when a phase
 times out, or when it falls out of ``tip``/``stand``. A retry rolls ``speed_step`` faster if the
-vault fell short of upright, half a step slower if it reached upright but was not caught (too
-much energy); after ``max_attempts`` failures the result is ``righting_failed`` and every effort
+vault never reached the catch tilt, half a step slower if it reached upright but was not held
+(too much energy), at the same speed if it was caught and lost; after ``max_attempts`` failures the result is ``righting_failed`` and every effort
 is zero.
 
 Hand-off to the balance controller: at ``righted`` the wheels are running the same balance law
 (no torque step), the wheel speeds are below ``righted_wheel_speed`` and the leg is held where
 it is, carrying the body; the balance controller holds the leg where it finds it.
 
-Status in the current simulation model: see doc/rolling.md "Self-righting" (the vault reaches a
-few degrees from upright, but the catch does not yet succeed reliably).
+Status in the current simulation model: see doc/rolling.md "Self-righting" (composed, 5 of 6
+seeds right within 10 s; the remaining failures are roll at the catch).
 """
 import math
 from dataclasses import dataclass
