@@ -38,6 +38,10 @@ for _i, _j, _k, _v in [(0, 2, 0, 1), (2, 0, 0, 1), (1, 3, 0, -1), (3, 1, 0, -1),
                        (3, 3, 2, 1), (2, 2, 2, 1), (0, 0, 2, -1), (1, 1, 2, -1),
                        (0, 0, 3, 1), (1, 1, 3, 1), (2, 2, 3, 1), (3, 3, 3, 1)]:
     _UP_FORMS[4 * _i + _j, _k] = _v
+# row products u_i s_j flattened over (i, j) as two column selections ("take" is the cheapest
+# numpy way to build them for 13 rows): i over 3 (chart) or 4 (quaternion) columns, j over 4
+_OUTER_I3, _OUTER_J3 = np.repeat(np.arange(3), 4), np.tile(np.arange(4), 3)
+_OUTER_I4, _OUTER_J4 = np.repeat(np.arange(4), 4), np.tile(np.arange(4), 4)
 # the same for u ordered (w, x, y, z)
 _W_FIRST = [3, 0, 1, 2]
 _UP_FORMS_W_FIRST = _UP_FORMS[[4 * _W_FIRST[i] + _W_FIRST[j] for i in range(4) for j in range(4)]]
@@ -130,6 +134,7 @@ class FastUKF(UnscentedKalmanFilter):
         self._rows = np.empty((n, 4 + self._dim_x))
         self._rows[:, 3] = 2.0
         self._sigmas_view = self._rows[:, 4:]
+        self._wc_column = self.Wc[:, None].copy()
 
     def predict(self, dt=None, UT=None, fx=None, q_ref=None, q_ref_next=None, omega=None):
         sig = self.points_fn.sigma_points(self.x, self.P)
@@ -141,11 +146,11 @@ class FastUKF(UnscentedKalmanFilter):
         np.multiply(phi[:, :3], (np.tan(th) / th)[:, None], out=expq[:, :3])
         step = (expq @ self._right_T) @ self._left_T            # q_ref (x) exp (x) q_next^-1
         n = len(sig)
-        err = (sig[:, :3, None] * step[:, None, :]).reshape(n, 12) @ _CHART_PRODUCT + step
+        err = (sig.take(_OUTER_I3, axis=1) * step.take(_OUTER_J3, axis=1)) @ _CHART_PRODUCT + step
         np.multiply(err[:, :3], (2.0 / err[:, 3])[:, None], out=sig[:, :3])
         x = self.Wm @ sig
         y = sig - x
-        P = (y.T * self.Wc) @ y + self.Q
+        P = (y * self._wc_column).T @ y + self.Q
         np.add(x, self.points_fn.deviations(P), out=self._sigmas_view)
         self.sigmas_f = self._sigmas_view
         self.x = self.x_prior = x
@@ -156,12 +161,12 @@ class FastUKF(UnscentedKalmanFilter):
         if self.sigmas_f is not self._sigmas_view:       # set elsewhere (e.g. across a gap)
             self._sigmas_view[:] = self.sigmas_f
         u = rows[:, 3:7]                                   # (2, e): chart(e) up to scale
-        forms = (u[:, :, None] * u[:, None, :]).reshape(len(rows), 16) @ _UP_FORMS_W_FIRST
+        forms = (u.take(_OUTER_I4, axis=1) * u.take(_OUTER_J4, axis=1)) @ _UP_FORMS_W_FIRST
         self._rot_flat[:] = rotation_matrix(q_ref)
         np.matmul(forms[:, :3] / forms[:, 3:], self._rot, out=rows[:, :3])
         mean = self.Wm @ rows
         dev = rows - mean
-        cov = (dev[:, :3].T * self.Wc) @ dev               # [S - R, ., P_xz^T]
+        cov = (dev[:, :3] * self._wc_column).T @ dev       # [S - R, ., P_xz^T]
         S = cov[:, :3].tolist()
         for i in range(3):
             S[i][i] += R
