@@ -16,12 +16,14 @@ jump_controller:
     gravity: 0.113
     launch_tolerance_deg: 0.0     # the gentle lean tips at ~0.1 rad/s when the push fires: no lead (0.5 fired 0.7 deg steep)
     speed_scale: 1.015            # the slow 60 mm push leaves 1.5 % under its leg-speed target (measured, seed 0)
+    balance_point_source: observer  # the estimator's balance offset: the mean lean is up to 2 deg off at low g
 flight_controller:
   ros__parameters:
     gravity: 0.113
 landing_controller:
   ros__parameters:
     gravity: 0.113
+    upright_rate: 0.03            # rad/s (0.3 at 1 g, x sqrt(g/9.81)): balancing must start nearly still
 balance_controller:
   ros__parameters:
     gravity: 0.113                # its model (time scale 9x slower than at 1 g)

@@ -36,3 +36,29 @@ def test_an_implausible_bias_is_limited():
     bp = BalancePoint(MODEL, limit=math.radians(6.0), min_samples=1)
     bp.update((math.radians(20.0), MODEL[1]), (0.0, 0.0, 0.0))
     assert math.degrees(float(np.hypot(*bp.bias))) == pytest.approx(6.0)
+
+
+def test_low_gravity_averages_over_the_slower_sway():
+    """At 0.113 m/s^2 (9.3x slower balance) the mean runs over ~4.7 s and needs ~2300 samples."""
+    bp = BalancePoint.for_gravity(MODEL, 0.113)
+    earth = BalancePoint.for_gravity(MODEL, 0.0)       # 0: measured gravity, 1 g time scale
+    assert earth.alpha == pytest.approx(1.0 / 250) and earth.min_samples == 250
+    assert bp.alpha == pytest.approx(earth.alpha / math.sqrt(9.81 / 0.113))
+    assert bp.min_samples == int(250 * math.sqrt(9.81 / 0.113))
+    for _ in range(bp.min_samples - 1):
+        bp.update(np.array(MODEL) + 0.01, (0.0, 0.0, 0.0))
+    assert np.all(bp.bias == 0.0)
+    bp.update((0.0, 0.0), (0.0, 0.05, 0.0))     # 0.05 rad/s: moving at low g (still below 0.2 / 9.3)
+    assert np.all(bp.bias == 0.0)
+
+
+def test_observer_source_uses_the_balance_offset_estimate():
+    """Source 'observer': bias = the estimator's balance offset less the model lean (at once, no mean)."""
+    bp = BalancePoint.for_gravity(MODEL, 0.113, source="observer")
+    assert np.all(bp.bias == 0.0)                                  # nothing observed yet
+    bp.observe_offset((math.radians(2.0), MODEL[1] + math.radians(1.0)))
+    assert np.degrees(bp.bias) == pytest.approx([2.0, 1.0])
+    bp.observe_offset((math.nan, 0.0))                              # ignored
+    assert np.degrees(bp.bias) == pytest.approx([2.0, 1.0])
+    with pytest.raises(ValueError, match="source"):
+        BalancePoint(MODEL, source="guess")

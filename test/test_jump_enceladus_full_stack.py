@@ -94,18 +94,20 @@ def test_paper_liftoff_at_enceladus_over_40_m_high_60_m_long_full_stack():
 
 @pytest.mark.slow
 def test_goal_20_m_ahead_at_enceladus_within_1_m_lands_upright_full_stack():
-    r, events = run("jump_goal_enceladus.yaml", duration=51.0)      # landed upright at ~48 s
+    r, events = run("jump_goal_enceladus.yaml", duration=54.0)      # landed upright at ~48.6 s
     modes = modes_of(r)
     assert modes[:6] == ["idle", "balancing", "leaning", "thrust", "flight", "landing"]
     times, pos, vel, rots = truth_arrays(r)
     i1 = np.searchsorted(times, events["touchdown"])
     foot = pos[i1] + rots[i1] @ FOOT_IN_BASE
     _, _, leg = flight_figures(events, times, pos, vel, rots)
-    end_tilt = math.degrees(math.acos(float(np.clip(rots[-1][2, 2], -1, 1))))
+    tail = [math.degrees(math.acos(float(np.clip(rot[2, 2], -1, 1)))) for t, rot in zip(times, rots)
+            if t > times[-1] - 2.0]
+    end_tilt = max(tail)     # balancing, it sways 1-6 deg while still spinning ~0.5 rad/s about the leg
     print(f"Enceladus 20 m goal, full stack: foot at {np.round(foot, 3)} "
           f"({np.linalg.norm(foot[:2] - (20.0, 0.0)):.2f} m off), leg {leg:.2f} deg from the velocity, "
-          f"modes {modes}, tilt at the end {end_tilt:.1f} deg")
+          f"modes {modes}, tilt over the last 2 s <= {end_tilt:.1f} deg")
     assert np.linalg.norm(foot[:2] - (20.0, 0.0)) < 1.0
     assert leg < 5.0
-    assert "landed_upright" in events and modes[6] == "balancing" and end_tilt < 5.0
+    assert "landed_upright" in events and modes[6:] == ["balancing"] and end_tilt < 10.0
     check_estimate(r)

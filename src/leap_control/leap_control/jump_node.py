@@ -18,7 +18,7 @@ from leap_control.jump_planner import BalancePoint, GravityMeter, JumpPlanner, L
 from leap_control.modes import Mode
 from leap_control.thrust import PushModel, ThrustController, ThrustParams, launch_lean, lean_state, offset_along
 from leap_msgs_py import msg
-from leap_msgs_py.qos import QoSProfile, qos_profile_latched
+from leap_msgs_py.qos import QoSProfile, qos_profile_latched, qos_profile_reliable_last
 from leap_msgs_py.runtime import run_node
 
 STANDING = (Mode.BALANCING, Mode.LEANING)
@@ -63,7 +63,8 @@ class JumpControllerNode(ModeGatedController):
         self.leg_extension = 0.0
         self.odom = None
         self._attitude, self._raw_attitude = np.eye(3), None   # see the attitude property
-        self.balance_point = BalancePoint.for_gravity(model_balance_offset(robot), self.gravity.fixed) \
+        source = str(decl("balance_point_source", "mean_lean"))
+        self.balance_point = BalancePoint.for_gravity(model_balance_offset(robot), self.gravity.fixed, source) \
             if bool(decl("balance_point_correction", True)) else None
         self.launch_trigger = bool(decl("launch_trigger", True))
         self.launch_tolerance = math.radians(float(decl("launch_tolerance_deg", 2.0)))
@@ -76,6 +77,9 @@ class JumpControllerNode(ModeGatedController):
         self.create_subscription(msg.PointStamped, "/leap/jump_goal", self._on_goal, QoSProfile(depth=10))
         self.create_subscription(msg.Vector3Stamped, "/leap/jump_velocity", self._on_velocity, QoSProfile(depth=10))
         self.create_subscription(msg.Odometry, "/leap/odom", self._on_odom, QoSProfile(depth=10))
+        if self.balance_point is not None and self.balance_point.source == "observer":
+            self.create_subscription(msg.Vector3Stamped, "/leap/balance_offset", self._on_balance_offset,
+                                     qos_profile_reliable_last)
 
     # --- planner ------------------------------------------------------------------------------
     @property
@@ -135,6 +139,10 @@ class JumpControllerNode(ModeGatedController):
         yaw = math.atan2(self.attitude[1, 0], self.attitude[0, 0])     # heading of body x
         c, s = math.cos(yaw), math.sin(yaw)
         return c * bx - s * by, s * bx + c * by
+
+    def _on_balance_offset(self, m):
+        if self.mode is Mode.BALANCING:       # in leaning the robot is off its balance point by design
+            self.balance_point.observe_offset((m.vector.x, m.vector.y))
 
     def _on_odom(self, m):
         self.odom = m

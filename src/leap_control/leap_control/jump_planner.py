@@ -266,19 +266,36 @@ class BalancePoint:
     """
 
     def __init__(self, model_lean, time_constant=0.5, rate=500.0, still_rate=0.2, min_samples=250,
-                 limit=math.radians(6.0)):
+                 limit=math.radians(6.0), source="mean_lean"):
+        if source not in self.SOURCES:
+            raise ValueError(f"balance point source must be one of {', '.join(self.SOURCES)}, got {source!r}")
         self.model_lean = np.asarray(model_lean, float)
         self.alpha, self.still_rate, self.min_samples = 1.0 / (time_constant * rate), still_rate, min_samples
-        self.limit = limit
+        self.limit, self.source = limit, source
         self.mean, self.samples = None, 0
+        self.observed = None      # latest balance-offset observer estimate (body x, y; rad)
+
+    # mean_lean: the mean still estimated lean; observer: the estimator's balance-offset observer
+    # (/leap/balance_offset: the estimated lean at which the wheel momentum stays constant). At
+    # 0.113 m/s^2 the robot sways 9x slower and is held up to 2 deg off its balance point for
+    # seconds, so the mean lean missed the estimate's error by up to 2 deg; the observer, which
+    # sees the momentum that holding it off costs, matched it within 0.3 deg (seeds 1, 2).
+    SOURCES = ("mean_lean", "observer")
+
+    def observe_offset(self, offset):
+        """The estimator's balance offset (body x, y; rad) while balancing; non-finite ignored."""
+        o = np.asarray(offset, float)
+        if o.shape == (2,) and np.all(np.isfinite(o)):
+            self.observed = o
 
     @classmethod
-    def for_gravity(cls, model_lean, gravity):
+    def for_gravity(cls, model_lean, gravity, source="mean_lean"):
         """Time constant, stillness rate and samples scaled with the balance's time scale,
         ``sqrt(9.81 / g)`` (g <= 0: measured, 1 g assumed): at 0.113 m/s^2 the robot balances 9x
         slower and a 0.5 s mean would be a snapshot of its slow sway (measured: 1-2 deg off)."""
         scale = math.sqrt(9.81 / gravity) if gravity > 0 else 1.0
-        return cls(model_lean, time_constant=0.5 * scale, still_rate=0.2 / scale, min_samples=int(250 * scale))
+        return cls(model_lean, time_constant=0.5 * scale, still_rate=0.2 / scale, min_samples=int(250 * scale),
+                   source=source)
 
     def update(self, lean, gyro):
         """One balancing sample: estimated lean (body x, y; rad) and body rates (rad/s)."""
@@ -291,8 +308,13 @@ class BalancePoint:
     @property
     def bias(self):
         """Estimated minus true lean (body x, y; rad), zero until enough still samples; at most ``limit``."""
-        if self.mean is None or self.samples < self.min_samples:
+        if self.source == "observer":
+            if self.observed is None:
+                return np.zeros(2)
+            b = self.observed - self.model_lean
+        elif self.mean is None or self.samples < self.min_samples:
             return np.zeros(2)
-        b = self.mean - self.model_lean
+        else:
+            b = self.mean - self.model_lean
         norm = float(np.hypot(*b))
         return b if norm <= self.limit else b * (self.limit / norm)
