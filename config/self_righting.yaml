@@ -32,6 +32,7 @@ self_righting_controller:
     attitude_blend_within_deg: 5.0      # ... once the estimate is back within this of it
     still_rate: 0.3                     # rad/s: "still" while settling or after a failed attempt
     still_time: 0.3                     # s
+    settle_release_speed: 5.0           # rad/s: settling, the wheels are braked to the body down to this, then free (0: always held)
     settle_timeout: 2.0                 # s: start rolling anyway (on its side), else a failed attempt
     lying_tilt_deg: 60.0                # back on its side: tilt above this
     leg_kp: 1500.0                      # N/m driving the leg to its targets

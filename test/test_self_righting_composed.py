@@ -4,10 +4,9 @@ config/scenarios/self_right_wide.yaml and self_right_narrow.yaml. "stand" enters
 the controller rolls, brakes, vaults over its foot, shapes the tip-up with the leg and catches;
 ``righted`` moves the supervisor to balancing, where the balance controller takes over.
 
-Measured (doc/rolling.md): wide seeds 0 and 2 right within 10 s (6.6 s and 8.3 s: the stand
-waits for the wheels to slow down / a retry), narrow seeds 0-2 on their first attempt (2.8-3.6 s),
-then the balance controller holds it; wide seed 1 fails all three attempts (righting_failed at
-10.8 s). With a single attempt allowed, its failure ends cleanly in righting_failed -> fallen.
+Measured (doc/rolling.md): every seed 0-11 on either side rights within 10 s, seeds 0-2 (tested
+here) on the first attempt in 2.5-3.7 s, then the balance controller holds it. A run-up too slow
+to vault, with a single attempt allowed, ends cleanly in righting_failed -> fallen.
 """
 import math
 import pathlib
@@ -73,7 +72,7 @@ def longest_below(samples, limit):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario,seed,duration", [
-    ("self_right_wide", 0, 10.5), ("self_right_wide", 2, 11.5),
+    ("self_right_wide", 0, 7.0), ("self_right_wide", 1, 7.0), ("self_right_wide", 2, 7.0),
     ("self_right_narrow", 0, 6.5), ("self_right_narrow", 1, 6.5), ("self_right_narrow", 2, 6.5)])
 def test_rights_within_10s_then_the_balance_controller_holds_it(scenario, seed, duration):
     modes, events, tilts, commands = run(scenario, seed, duration)
@@ -96,9 +95,9 @@ def test_rights_within_10s_then_the_balance_controller_holds_it(scenario, seed, 
 
 @pytest.mark.slow
 def test_a_failing_attempt_ends_in_righting_failed_and_zero_effort():
-    """Wide seed 1's first attempt is not caught (it fails all three: doc/rolling.md); with
-    max_attempts 1 that is the end, at 2.6 s."""
-    modes, events, tilts, commands = run("self_right_wide", 1, 3.5, {"max_attempts": 1})
+    """A run-up far too slow to vault (1 m/s) falls back onto the side; with max_attempts 1 that
+    is the end (at 2.3 s)."""
+    modes, events, tilts, commands = run("self_right_wide", 0, 3.0, {"max_attempts": 1, "flip_speed": 1.0})
     print("modes", [(round(t, 2), n) for t, n in modes], "events", events)
     assert [e for _, e in events] == ["righting_failed"]
     t_event = events[0][0]

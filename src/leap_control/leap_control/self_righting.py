@@ -86,6 +86,7 @@ class SelfRightingConfig:
     attitude_blend_within_deg: float = 5.0  # ... once the estimate is back within this of it
     still_rate: float = 0.3          # rad/s: "still" while settling or after a failed attempt
     still_time: float = 0.3          # s
+    settle_release_speed: float = 5.0  # rad/s: settling, wheels free below this (0: always held)
     settle_timeout: float = 2.0      # s: start rolling anyway (on its side), else a failed attempt
     lying_tilt_deg: float = 60.0     # back on its side: tilt above this
     leg_kp: float = 1500.0           # N/m driving the leg to its targets
@@ -224,6 +225,18 @@ class SelfRighting:
     def _leg_to(self, target, ext, rate, feedforward=0.0):
         return feedforward + self.cfg.leg_kp * (target - ext) - self.cfg.leg_kd * rate
 
+    def _settle_wheels(self, wheel_speeds, dt):
+        """Wheels braked to the body until below ``settle_release_speed``, then free (zero
+        torque). Held to the body, a fallen robot rocks from end to end on its rims for seconds
+        (its CoM is 8 mm from the axle line) and a retry starts while it still rocks; free, the
+        body turns about the axles and comes to rest on an end."""
+        release = self.cfg.settle_release_speed
+        if release > 0.0 and float(np.max(np.abs(wheel_speeds))) < release:
+            for loop in self.hold:
+                loop.reset()
+            return [0.0, 0.0]
+        return self._hold_wheels(wheel_speeds, dt)
+
     def _hold_wheels(self, wheel_speeds, dt):
         return [loop.update(0.0, float(w), dt) for loop, w in zip(self.hold, wheel_speeds)]
 
@@ -281,7 +294,7 @@ class SelfRighting:
         return {"wheel_right": float(wheels[0]), "wheel_left": float(wheels[1]), "leg": float(leg)}, event
 
     def _phase_settle(self, t, dt, elapsed, tilt, rot, q, gyro, w, ext, rate):
-        wheels = self._hold_wheels(w, dt)
+        wheels = self._settle_wheels(w, dt)
         leg = self._leg_to(0.0, ext, rate) - 3.0
         if tilt < self.cfg.catch_tilt_deg:
             self._start_stand(t, ext)
