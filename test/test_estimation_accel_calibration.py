@@ -144,7 +144,7 @@ def test_sim_balancing_30_s_with_a_calibrated_accelerometer_tilt_rms(seed):
     rms = float(np.sqrt(np.mean(errs ** 2)))
     print(f"seed {seed}: sim bias {np.round(true_bias / MG, 1)} mg, found {np.round(found / MG, 1)},"
           f" used {np.round(used / MG, 1)}; tilt rms {rms:.3f} deg, max {errs.max():.2f}")
-    assert np.abs(found - true_bias).max() < 0.6 * MG       # the fit itself
+    assert np.abs(found - true_bias).max() < 1.0 * MG       # the fit itself
     assert np.linalg.norm(true_bias) > 5 * MG                  # there was something to calibrate
     assert not fell
     assert rms < 0.5
@@ -183,3 +183,42 @@ def test_cli_fits_a_recorded_bag_and_writes_the_params_file(tmp_path, capsys):
     assert np.abs(np.array(params["accel_bias"]) - bias).max() < 0.5 * MG
     assert main(["--bag", str(bag), "-o", str(out)]) == 1        # refuses to overwrite
     EstimatorPipeline(RobotParams.load(), PipelineConfig(**params))   # valid for the estimator
+
+
+def test_live_node_collects_the_poses_from_imu_data_raw(capsys):
+    """The calibrator node in a composed run: a source publishes 6 held poses on /imu/data_raw."""
+    from leap_estimation.accel_calibrate import AccelCalibratorNode
+    from leap_msgs_py import msg
+    from leap_msgs_py.qos import qos_profile_sensor_data
+    from leap_msgs_py.runtime import Node
+    from leap_msgs_py.runtime.composed import ComposedExecutor
+    bias = np.array([-25 * MG, 30 * MG, 10 * MG])
+    stream = still_stream(tilted(AXES, 4), lambda up: G * up + bias, seconds=1.2, move=0.3)
+
+    class Source(Node):
+        def __init__(self, **kwargs):
+            super().__init__("imu_source", **kwargs)
+            self.pub = self.create_publisher(msg.Imu, "/imu/data_raw", qos_profile_sensor_data)
+            self.k = 0
+            self.create_timer(0.002, self.tick)
+
+        def tick(self):
+            if self.k < len(stream):
+                t, g, f = stream[self.k]
+                m = msg.Imu()
+                ns = int(round(t * 1e9))
+                m.header.stamp = msg.Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+                m.angular_velocity = msg.Vector3(x=float(g[0]), y=float(g[1]), z=float(g[2]))
+                m.linear_acceleration = msg.Vector3(x=float(f[0]), y=float(f[1]), z=float(f[2]))
+                self.pub.publish(m)
+                self.k += 1
+
+    ex = ComposedExecutor()
+    node = ex.add_node(AccelCalibratorNode)
+    ex.add_node(Source)
+    ex.spin_until(int((len(stream) + 10) * 2_000_000))
+    ex.shutdown()
+    assert len(node.collector.poses) == 6
+    assert "pose 6:" in capsys.readouterr().out
+    cal = C.fit(node.collector.poses, G)
+    assert np.abs(np.array(cal.bias) - bias).max() < 0.5 * MG

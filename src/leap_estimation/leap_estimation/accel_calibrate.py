@@ -83,9 +83,9 @@ def run_bag(args):
 class AccelCalibratorNode(Node):
     """Collects still poses from /imu/data_raw (``collector``: a StillPoseCollector)."""
 
-    def __init__(self, collector, report=_report, **kwargs):
+    def __init__(self, collector=None, report=_report, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        self.collector, self.report = collector, report
+        self.collector, self.report = collector or StillPoseCollector(), report
         self.create_subscription(msg.Imu, "/imu/data_raw", self.on_imu, qos_profile_sensor_data)
 
     def on_imu(self, m):
