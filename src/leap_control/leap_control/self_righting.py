@@ -27,8 +27,9 @@ Hand-off to the balance controller: at ``righted`` the wheels are running the sa
 (no torque step), the wheel speeds are below ``righted_wheel_speed`` and the leg is held where
 it is, carrying the body; the balance controller holds the leg where it finds it.
 
-Status in the current simulation model: see doc/rolling.md "Self-righting" (composed, 5 of 6
-seeds right within 10 s; the remaining failures are roll at the catch).
+Status in the current simulation model: see doc/rolling.md "Self-righting" (composed: every
+seed 0-11 per side rights within 10 s; SimRobot single attempts wide 10/12, narrow 12/12; the
+remaining failures are roll at the catch).
 """
 import math
 from dataclasses import dataclass
