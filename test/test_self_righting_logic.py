@@ -173,3 +173,22 @@ def test_separatrix_rate_is_zero_upright_and_points_toward_upright():
     w = SelfRighting._separatrix_rate(0.5, mdl)
     inertia = mdl["I0"][1] + mdl["Iw"]
     assert 0.5 * inertia * w * w == pytest.approx(mdl["m"] * mdl["g"] * mdl["c"] * (1 - math.cos(0.5)))
+
+
+def test_settle_brakes_spinning_wheels_then_leaves_them_free():
+    s = Script()
+    eff, _ = s.step(quat=LYING, wheels=(60.0, -60.0))    # after a fall: wheels still spinning
+    assert eff["wheel_right"] < -0.01 and eff["wheel_left"] > 0.01
+    eff, _ = s.step(quat=LYING, wheels=(3.0, -3.0))      # below settle_release_speed: free
+    assert eff["wheel_right"] == 0.0 and eff["wheel_left"] == 0.0
+
+
+@pytest.mark.parametrize("closest_deg,change", [(40.0, 1.0), (10.0, 0.0), (2.0, -0.5)])
+def test_retry_speed_follows_how_far_the_vault_got(closest_deg, change):
+    """Short of the catch tilt (25 deg): faster; caught and lost: same speed; got to upright
+    (righted_tilt 4 deg) but not held: half a step slower."""
+    cfg = SelfRightingConfig(max_attempts=3)
+    s = Script(cfg)
+    s.sr.closest_tilt = closest_deg
+    assert s.sr._fail_attempt(s.t) is None and s.sr.phase == "settle"
+    assert s.sr.speed_offset == pytest.approx(change * cfg.speed_step)
