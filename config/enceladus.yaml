@@ -20,10 +20,12 @@ jump_controller:
 flight_controller:
   ros__parameters:
     gravity: 0.113
+    attitude_bias_source: observer  # aim with the estimate's static tilt error (bias / g) taken out
 landing_controller:
   ros__parameters:
     gravity: 0.113
     upright_rate: 0.03            # rad/s (0.3 at 1 g, x sqrt(g/9.81)): balancing must start nearly still
+    attitude_bias_source: observer  # stand up on the true vertical, not the estimate's tilted one
 balance_controller:
   ros__parameters:
     gravity: 0.113                # its model (time scale 9x slower than at 1 g)

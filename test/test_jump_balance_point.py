@@ -62,3 +62,21 @@ def test_observer_source_uses_the_balance_offset_estimate():
     assert np.degrees(bp.bias) == pytest.approx([2.0, 1.0])
     with pytest.raises(ValueError, match="source"):
         BalancePoint(MODEL, source="guess")
+
+
+def test_observed_bias_takes_the_tilt_error_out_of_attitude_and_liftoff_velocity():
+    """Flight/landing (attitude_bias_source: observer): an estimate tilted by a body-fixed error
+    comes back to the true attitude; a velocity from the tilted stance kinematics comes back too."""
+    from leap_control.control_common import quaternion_from_lean, rotation_matrix
+    from leap_control.jump_planner import ObservedBias
+    error = np.radians([2.0, 3.0])                       # 0.6 mg at 0.113 m/s^2 is ~3 deg
+    r_true = rotation_matrix(quaternion_from_lean(0.1, -0.35, yaw=0.4))
+    r_est = r_true @ rotation_matrix(quaternion_from_lean(*error))
+    bias = ObservedBias(MODEL)
+    assert np.allclose(bias.correct(r_est), r_est)        # nothing observed: unchanged
+    bias.observe(np.array(MODEL) + error)
+    assert np.allclose(bias.correct(r_est), r_true, atol=1e-12)
+    v_body = np.array([0.1, 0.0, 1.8])
+    v = bias.correct_world_vector(r_est, r_est @ v_body)
+    assert np.allclose(v, r_true @ v_body, atol=1e-12)
+    assert math.degrees(math.acos((r_est @ v_body) @ v / 1.8027 ** 2)) > 2.0   # it was that far off

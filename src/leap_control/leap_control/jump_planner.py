@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from leap_control.control_common import quaternion_from_lean, rotation_matrix
+
 
 @dataclass
 class LaunchLimits:
@@ -318,3 +320,32 @@ class BalancePoint:
             b = self.mean - self.model_lean
         norm = float(np.hypot(*b))
         return b if norm <= self.limit else b * (self.limit / norm)
+
+
+def corrected_attitude(rotation, bias):
+    """The estimated attitude (world <- body matrix) with a body-fixed tilt error ``bias`` (lean
+    about body x, y; rad: BalancePoint.bias) taken out."""
+    if not np.any(bias):
+        return rotation
+    return np.asarray(rotation, float) @ rotation_matrix(quaternion_from_lean(bias[0], bias[1])).T
+
+
+class ObservedBias:
+    """The attitude estimate's static tilt error from the estimator's balance-offset observer, for
+    the flight and landing nodes (``attitude_bias_source: observer``): learnt while balancing, then
+    taken out of the attitude they aim with and, as a world rotation at liftoff, out of the
+    estimated liftoff velocity (the stance kinematics ran in the same tilted frame)."""
+
+    def __init__(self, model_lean):
+        self.point = BalancePoint(model_lean, source="observer")
+
+    def observe(self, offset):
+        self.point.observe_offset(offset)
+
+    def correct(self, rotation):
+        return corrected_attitude(rotation, self.point.bias)
+
+    def correct_world_vector(self, rotation, vector):
+        """``vector`` (world, from the estimate with attitude ``rotation``) in the corrected world."""
+        r = np.asarray(rotation, float)
+        return self.correct(r) @ r.T @ np.asarray(vector, float)

@@ -5,6 +5,7 @@ import math
 
 from leap_control.control_common import ModeGatedController, rotation_matrix
 from leap_control.flight import AerialController, AerialGains
+from leap_control.flight_node import attitude_bias, corrected
 from leap_control.jump_planner import GravityMeter
 from leap_control.landing import LandingController, LandingParams
 from leap_control.modes import Mode
@@ -39,6 +40,7 @@ class LandingControllerNode(ModeGatedController):
         self.gravity = GravityMeter(float(decl("gravity", 0.0)))
         self.landing = None
         self.verdict_sent = False
+        self.bias = attitude_bias(self, decl("attitude_bias_source", "none"))
         self.events_pub = self.create_publisher(msg.String, "/leap/events", QoSProfile(depth=50))
 
     def observe_imu(self, m):
@@ -57,7 +59,7 @@ class LandingControllerNode(ModeGatedController):
         if self.landing is None:
             raise RuntimeError("landing controller not started")
         efforts, verdict = self.landing.update(
-            sample.t, rotation_matrix(sample.quaternion), sample.gyro,
+            sample.t, corrected(self.bias, rotation_matrix(sample.quaternion)), sample.gyro,
             (joints.velocity["wheel_right"], joints.velocity["wheel_left"]),
             joints.position["leg"], joints.velocity["leg"])
         if verdict and not self.verdict_sent:
