@@ -37,13 +37,13 @@ def imu_message(header, est):
     m = msg.Imu()
     m.header.stamp = msg.Time(sec=header.stamp.sec, nanosec=header.stamp.nanosec)
     m.header.frame_id = "base_link"
-    q = est.quaternion
-    m.orientation = msg.Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
-    m.orientation_covariance = [float(v) for v in est.orientation_cov.ravel()]
-    m.angular_velocity = msg.Vector3(x=float(est.rates[0]), y=float(est.rates[1]), z=float(est.rates[2]))
-    m.angular_velocity_covariance = [float(v) for v in est.rates_cov.ravel()]
-    m.linear_acceleration = msg.Vector3(x=float(est.accel[0]), y=float(est.accel[1]), z=float(est.accel[2]))
-    m.linear_acceleration_covariance = [float(v) for v in est.accel_cov.ravel()]
+    o, w, a = m.orientation, m.angular_velocity, m.linear_acceleration
+    o.x, o.y, o.z, o.w = (float(v) for v in est.quaternion)
+    w.x, w.y, w.z = (float(v) for v in est.rates)
+    a.x, a.y, a.z = (float(v) for v in est.accel)
+    m.orientation_covariance = est.orientation_cov.ravel().tolist()
+    m.angular_velocity_covariance = est.rates_cov.ravel().tolist()
+    m.linear_acceleration_covariance = est.accel_cov.ravel().tolist()
     return m
 
 
