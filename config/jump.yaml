@@ -21,6 +21,7 @@ jump_controller:
     launch_trigger: true           # leaning: publish lean_reached once a push now would leave along the plan
     launch_tolerance_deg: 0.5      # deg: fire this much before the predicted direction reaches the plan (tuned on the composed full stack, attitude_estimator: 2.0 launched 1.4 deg flat, 8 cm short)
     balance_point_correction: true # lean by the attitude estimate's static tilt error, measured where the robot balances still (BalancePoint)
+    balance_point_source: mean_lean  # mean_lean: mean still lean less the model's; observer: /leap/balance_offset less the model's (Enceladus: config/enceladus.yaml)
     hold_natural_frequency: 22.0   # rad/s: wheels holding the lean (wheel_mode hold)
     hold_damping_ratio: 0.9
 
@@ -41,6 +42,7 @@ flight_controller:
     touchdown_samples: 2
     min_flight_time: 0.08          # s after liftoff before touchdown is looked for
     liftoff_velocity_tolerance: 0.25  # an estimate further off the plan (share of its speed) is not used
+    attitude_bias_source: none     # none | observer: take the estimate's static tilt error (/leap/balance_offset while balancing) out of the attitude and liftoff velocity
 
 landing_controller:
   ros__parameters:
@@ -56,4 +58,5 @@ landing_controller:
     natural_frequency: 6.0         # rad/s: wheels standing the robot up on its foot
     stand_up_share: 0.8            # gravity torque about the foot above this share of the wheels' limit: they cannot win ...
     wheel_brake_gain: 0.02         # ... and are braked relative to the body (N m per rad/s) for the rest of the landing
+    attitude_bias_source: none     # none | observer (as flight_controller)
     damping_ratio: 0.9
