@@ -105,12 +105,13 @@ def test_liftoff_velocity_of_an_open_loop_push(seed):
     assert angle < 3.0
 
 
-@pytest.mark.parametrize("seed,accel_bias_mg", [(0, 20.0), (1, 0.0)])
+@pytest.mark.parametrize("seed,accel_bias_mg", [(0, 20.0), (1, 2.0), (2, 2.0)])
 def test_full_stack_lean_jump_tilt_and_liftoff(seed, accel_bias_mg):
     """The paper's lean jump (config/scenarios/lean_jump.yaml) with the whole composed control
     stack on the estimator: tilt error through thrust, flight and landing, liftoff velocity.
     Seed 0 with the sim's default accelerometer bias (0.6 deg of tilt for this seed); seed 1 has
-    31 mg (1.8 deg, nearly the whole 2 deg budget), so it runs with a calibrated accelerometer."""
+    31 mg (1.8 deg, nearly the whole 2 deg budget): seeds 1 and 2 run with a calibrated
+    accelerometer (2 mg sigma residual, test_estimation_accel_calibration.py)."""
     launch = pytest.importorskip("leap_bringup.sim_launch")
     import pathlib
     scenario = pathlib.Path(__file__).resolve().parents[1] / "config" / "scenarios" / "lean_jump.yaml"
