@@ -1,15 +1,17 @@
 """``leap-launch sim``: the simulated robot, the control stack, a scenario and a bag.
 
     leap-launch sim --scenario FILE [--bag DIR] [--compose] [--render DIR] [--seed N] [--real-time]
-                    [--arrangement processes|stack|one]
+                    [--arrangement one|processes|stack]
 
 The graph: ``sim_bridge`` (leap_sim) + :func:`leap_bringup.graph.control_stack` + ``bag_recorder``
 (with ``--bag``) + ``scenario_runner`` (ends the launch after the scenario's duration). The
 scenario is validated before anything starts (exit 2 with the file and bad key named).
-Without ``--compose`` every node is its own process (``--arrangement processes``, the default),
-or the estimator, supervisor and controllers share one (``stack``), or all share one (``one``);
-see doc/latency.md. As processes, the bridge holds time at 0 until every node listens to /clock
-and the estimator (and the bag recorder) have matched its sensor topics.
+Without ``--compose`` the nodes run in real time over DDS: by default all in one process
+(``--arrangement one``: intra-process delivery between them, every topic on DDS for tools beside
+it), or every node its own process (``processes``), or the estimator, supervisor and controllers
+in one process beside the others (``stack``); see doc/latency.md. The bridge holds time at 0
+until every node listens to /clock and the estimator (and the bag recorder) have matched its
+sensor topics.
 
 :func:`run_composed` runs a scenario in this process and returns what was published on the
 topics asked for, for closed-loop tests.
@@ -33,6 +35,9 @@ BRIDGE_PLUGIN = "leap_sim.bridge_node:SimBridgeNode"
 RUNNER_PLUGIN = "leap_bringup.scenario_node:ScenarioRunnerNode"
 RECORDER_PLUGIN = "leap_bringup.bag.recorder_node:BagRecorderNode"
 STACK_LABELS = tuple(executable for _, executable, _, _ in STACK)
+# Real time over DDS, every node in one process: the only process arrangement that holds the
+# 500 Hz loop on 2 cores (doc/latency.md); --arrangement processes|stack split it up.
+DEFAULT_ARRANGEMENT = "one"
 
 
 def bridge_spec(scenario, composed, render_dir="", seed=None, n_listeners=0, sensor_readers=0, truth_readers=0):
@@ -101,9 +106,11 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, help="sensor noise seed (overrides the scenario's)")
     parser.add_argument("--no-report", action="store_true",
                         help="with --bag: skip the summary, plots and GIF written beside the bag")
-    parser.add_argument("--arrangement", choices=ARRANGEMENTS, default="processes",
-                        help="without --compose: processes (one per node), stack (estimator, "
-                             "supervisor and controllers in one process) or one (all in one)")
+    parser.add_argument("--arrangement", choices=ARRANGEMENTS, default=DEFAULT_ARRANGEMENT,
+                        help="without --compose: one (default: every node in one process, "
+                             "intra-process delivery, topics on DDS, real time), processes (one "
+                             "per node) or stack (estimator, supervisor and controllers in one "
+                             "process beside the others); see doc/latency.md")
     add_common_arguments(parser)
     args = parser.parse_args(argv)
     try:
