@@ -116,3 +116,19 @@ def test_gravity_measured_while_standing_or_fixed_by_parameter():
     assert GravityMeter(3.71).value == 3.71
     with pytest.raises(ValueError, match="gravity"):
         GravityMeter(-1.0)
+
+
+def test_bracketed_root_finds_a_crossing_with_few_evaluations_and_keeps_the_bracket():
+    """The planner's root finder (it runs in the control loop's thread): bisection's guarantee
+    with far fewer evaluations; the answer is on the f <= 0 side, as bisection's ``hi``."""
+    from leap_control.jump_planner import bracketed_root
+    calls = []
+
+    def f(x):
+        calls.append(x)
+        return math.cos(x) - x            # root 0.7390851332151607, f > 0 below it
+    root = bracketed_root(f, 0.0, 2.0, f(0.0), f(2.0), xtol=1e-12)
+    assert root == pytest.approx(0.7390851332151607, abs=1e-11) and f(root) <= 0
+    assert len(calls) < 20                                   # bisection needs 41 for 1e-12
+    lopsided = bracketed_root(lambda x: 1.0 - x ** 8, 0.0, 3.0, 1.0, 1.0 - 3.0 ** 8, xtol=1e-10)
+    assert lopsided == pytest.approx(1.0, abs=1e-9)          # Illinois: no one-sided stall

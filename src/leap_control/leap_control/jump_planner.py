@@ -115,19 +115,44 @@ def foot_touchdown(start_foot, velocity, gravity, limits, ground_z):
         return (x0 + vx * (a + t + k), y0 + vy * (a + t + k),
                 z0 + vz * (a + t) - 0.5 * gravity * t * t + k * wz)
 
-    if foot(t_apex)[2] < ground_z:
+    above = foot(t_apex)[2] - ground_z
+    if above < 0:
         return None
     hi = t_apex + max(t_apex, 1e-3)
-    while foot(hi)[2] > ground_z:
+    below = foot(hi)[2] - ground_z
+    while below > 0:
         hi = t_apex + 2.0 * (hi - t_apex)
-    lo = t_apex
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        if foot(mid)[2] > ground_z:
-            lo = mid
+        below = foot(hi)[2] - ground_z
+    t = bracketed_root(lambda t: foot(t)[2] - ground_z, t_apex, hi, above, below, xtol=1e-9 * max(1.0, hi))
+    return t, np.array(foot(t))
+
+
+def bracketed_root(f, lo, hi, f_lo, f_hi, xtol, max_iter=100):
+    """A root of ``f`` in [lo, hi] where f(lo) >= 0 >= f(hi) (either sign order works), by the
+    Illinois variant of false position: bisection's guarantee, ~6-10 evaluations instead of
+    40-50 (the planner runs in the control loop's thread: 0.9 s per plan with bisection).
+    Returns the end of the final bracket on the ``f_hi`` side (f <= 0 there, as bisection's
+    ``hi``)."""
+    side = 0
+    for _ in range(max_iter):
+        if hi - lo <= xtol or f_hi == 0:
+            break
+        denom = f_lo - f_hi
+        mid = 0.5 * (lo + hi) if denom == 0 else hi - f_hi * (hi - lo) / (f_hi - f_lo)
+        if not lo < mid < hi:
+            mid = 0.5 * (lo + hi)
+        f_mid = f(mid)
+        if (f_mid > 0) == (f_lo > 0):
+            lo, f_lo = mid, f_mid
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
         else:
-            hi = mid
-    return hi, np.array(foot(hi))
+            hi, f_hi = mid, f_mid
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+    return hi
 
 
 class JumpPlanner:
@@ -164,15 +189,18 @@ class JumpPlanner:
         offset = goal - start
         distance = float(math.hypot(offset[0], offset[1]))
         bearing = math.atan2(offset[1], offset[0]) if distance > 1e-6 else 0.0
-        best = None
+        best, tried = None, set()
         coarse = [self.limits.max_lean * k / 20 for k in range(21)]
         for lean in coarse:
             best = self._better(best, lean, bearing, distance, start, goal[2])
-        if best is not None:   # refine around the best coarse lean
-            step = self.limits.max_lean / 20
+            tried.add(lean)
+        if best is not None:   # refine around the best coarse lean (each lean once: at a limit
+            step = self.limits.max_lean / 20          # the clamped candidates repeat)
             for k in range(-10, 11):
                 lean = min(self.limits.max_lean, max(0.0, best[0] + step * k / 10))
-                best = self._better(best, lean, bearing, distance, start, goal[2])
+                if lean not in tried:
+                    tried.add(lean)
+                    best = self._better(best, lean, bearing, distance, start, goal[2])
         if best is None:
             return JumpPlan(False, f"goal {distance:.2f} m away needs a lean beyond the "
                                    f"{math.degrees(self.limits.max_lean):.1f} deg limit")
@@ -205,13 +233,14 @@ class JumpPlanner:
         d_hi = self._distance(lean, bearing, hi, start, ground_z)
         if d_hi is None or d_hi < distance:
             return None
-        for _ in range(50):
-            mid = 0.5 * (lo + hi)
-            d = self._distance(lean, bearing, mid, start, ground_z)
-            if d is None or d < distance:
-                lo = mid
-            else:
-                hi = mid
+
+        def short_by(speed):     # > 0: lands short of the goal (or never comes down to it)
+            d = self._distance(lean, bearing, speed, start, ground_z)
+            return math.inf if d is None else distance - d
+        f_lo = short_by(lo)
+        if f_lo <= 0:       # distance is not monotonic in speed near 0 (a slow hop at a lean lands
+            f_lo = math.inf  # ahead): like bisection, take lo as "short" and bisect until one is
+        hi = bracketed_root(short_by, lo, hi, f_lo, distance - d_hi, xtol=1e-9 * v_cap)
         return hi if abs(self._distance(lean, bearing, hi, start, ground_z) - distance) < 0.01 + 0.002 * distance else None
 
     def _accepted(self, v, start, ground_z):

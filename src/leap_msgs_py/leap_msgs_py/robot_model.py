@@ -199,18 +199,36 @@ class RobotParams:
         return out
 
     def mass_properties(self, leg_extension=0.0, wheel_spin=True):
-        """(total mass, CoM in base_link, 3x3 inertia about that CoM in base_link axes)."""
-        parts = self.parts(leg_extension, wheel_spin)
-        m = sum(p[1] for p in parts)
-        com = sum(p[1] * p[2] for p in parts) / m
-        inertia = sum(p[3] + _parallel_axis(p[1], p[2] - com) for p in parts)
-        return m, com, inertia
+        """(total mass, CoM in base_link, 3x3 inertia about that CoM in base_link axes).
+
+        Memoised per (leg extension, wheel_spin): ~0.7 ms to compute, and the jump planner asks
+        thousands of times for the same extension while it searches (it blocked the control
+        loop for 0.9 s). The parameters are read-only once loaded; the arrays returned are
+        copies."""
+        key = (float(leg_extension), bool(wheel_spin))
+        cache = self.__dict__.setdefault("_mass_cache", {})
+        if key not in cache:
+            if len(cache) >= 512:
+                cache.clear()
+            parts = self.parts(leg_extension, wheel_spin)
+            m = sum(p[1] for p in parts)
+            com = sum(p[1] * p[2] for p in parts) / m
+            inertia = sum(p[3] + _parallel_axis(p[1], p[2] - com) for p in parts)
+            cache[key] = (m, com, inertia)
+        m, com, inertia = cache[key]
+        return m, com.copy(), inertia.copy()
 
     # --- balance model ---------------------------------------------------------------------
     def com_above_foot(self, leg_extension):
-        """Height c of the whole robot's CoM above the foot, along body z."""
-        _, com, _ = self.mass_properties(leg_extension)
-        return float(com[2] - self.foot_point(leg_extension)[2])
+        """Height c of the whole robot's CoM above the foot, along body z.
+
+        Only the leg moves with the extension, so c is linear in it (within the stroke):
+        c(e) = c(0) + (1 - m_leg / m) e, computed without the mass properties (the jump
+        planner asks for many extensions per plan)."""
+        ext = min(max(float(leg_extension), 0.0), self.get("leg.stroke"))
+        _, com0, _ = self.mass_properties(0.0)
+        c0 = float(com0[2] - self.foot_point(0.0)[2])
+        return c0 + (1.0 - self.get("leg.mass") / self.mass) * ext
 
     def inertia_about_foot(self, leg_extension=0.0, wheel_spin=True):
         """3x3 inertia of the whole robot about the foot point, base_link axes."""
