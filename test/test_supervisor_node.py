@@ -100,3 +100,26 @@ def test_zero_effort_continues_when_imu_stops():
     rig.run(1.0)
     assert len(rig.commands) >= 15                                     # from the 20 Hz timer
     assert all(c.header.frame_id == "idle" and c.effort == [0.0] * 3 for c in rig.commands)
+
+
+def test_a_request_before_the_first_attitude_waits_for_it_or_is_dropped_after_request_hold():
+    """As separate processes the first /leap/mode_request can beat the estimator's first
+    /imu/data; the lying guard then has no tilt to check. The request waits for one."""
+    rig = Rig()
+    rig.probe._timers[0].cancel()                      # no /imu/data yet
+    rig.tilt = math.radians(85)                        # lying
+    rig.req.publish(msg.String(data="roll"))
+    rig.run(0.3)
+    assert rig.mode == "idle"
+    rig.probe.create_timer(0.002, rig._imu)            # the estimator starts
+    rig.run(0.4)
+    assert rig.mode == "rolling"
+
+    late = Rig(request_hold=0.2)
+    late.probe._timers[0].cancel()
+    late.tilt = math.radians(85)
+    late.req.publish(msg.String(data="roll"))
+    late.run(0.5)                                      # nothing within 0.2 s: dropped
+    late.probe.create_timer(0.002, late._imu)
+    late.run(0.8)
+    assert late.mode == "idle"
