@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from leap_bringup.bag.reader import read_decoded
+from leap_bringup.bag.reader import read_series
 
 TOPICS = ("/leap/mode", "/sim/ground_truth", "/joint_states", "/diagnostics")
 FAULT_MODES = ("fallen", "estop")
@@ -45,15 +45,6 @@ class Summary:
     @property
     def mode_sequence(self):
         return [m for _, m in self.modes]
-
-
-def _decode(bag):
-    data = {t: [] for t in TOPICS}
-    t0 = None
-    for raw, msg in read_decoded(bag, topics=TOPICS):
-        t0 = raw.t_ns if t0 is None else t0
-        data[raw.topic].append(((raw.t_ns - t0) * 1e-9, msg))
-    return data
 
 
 def _mode_changes(samples):
@@ -131,7 +122,7 @@ def _on_step(terrain, pos):
 
 def summarize(bag, terrain=None):
     """A :class:`Summary` of the run recorded in the rosbag2 folder ``bag``."""
-    data = _decode(bag)
+    _, data = read_series(bag, TOPICS)
     s = Summary(modes=_mode_changes(data["/leap/mode"]))
     t, pos, quat = _truth_arrays(data["/sim/ground_truth"])
     ends = [samples[-1][0] for samples in data.values() if samples]

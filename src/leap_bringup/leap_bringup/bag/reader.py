@@ -121,6 +121,17 @@ def read_decoded(directory, topics=None):
         yield m, store.deserialize_cdr(m.data, m.type)
 
 
+def read_series(directory, topics):
+    """(t0_ns, {topic: [(t_s, decoded message)]}) for each of ``topics`` (all of them keys, empty
+    if not recorded), times in seconds from the bag's first message ``t0_ns`` (None: empty bag)."""
+    series = {topic: [] for topic in topics}
+    t0 = None
+    for m, decoded in read_decoded(directory, topics=topics):
+        t0 = m.t_ns if t0 is None else t0
+        series[m.topic].append(((m.t_ns - t0) * 1e-9, decoded))
+    return t0, series
+
+
 def scan_bag(directory):
     """Read the whole bag once: per-file scans (counts, times, completeness) and merged topics."""
     scans = []

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from leap_bringup.bag.reader import read_decoded
+from leap_bringup.bag.reader import read_series
 
 JOINTS = ("wheel_right", "wheel_left", "leg")
 TOPICS = ("/imu/data", "/imu/data_raw", "/sim/ground_truth", "/joint_states", "/joint_commands",
@@ -86,11 +86,7 @@ def mode_intervals(changes, end_s):
 
 def load_run(bag):
     """Read the topics the figures use from the bag at ``bag``."""
-    raw = {topic: [] for topic in TOPICS}
-    t0 = None
-    for m, decoded in read_decoded(bag, topics=TOPICS):
-        t0 = m.t_ns if t0 is None else t0
-        raw[m.topic].append(((m.t_ns - t0) * 1e-9, decoded))
+    t0, raw = read_series(bag, TOPICS)
     run = Run(t0 or 0)
     if raw["/imu/data"]:
         run.attitude = _attitude(raw["/imu/data"], pose=False)
