@@ -101,15 +101,13 @@ def dds_type_name(msg_type):
     return msg_type.__idl_typename__.replace(".", "::")
 
 
-def cyclone_qos(profile, ignore_local=False):
-    """Cyclone QoS for a :class:`leap_msgs_py.qos.QoSProfile` (XCDR1 data representation).
-
-    ``ignore_local``: no matching with endpoints of the same participant (the transport
-    delivers within the process itself, see intra_process.py).
+def cyclone_qos(profile):
+    """Cyclone QoS for a :class:`leap_msgs_py.qos.QoSProfile` (XCDR1 data representation), with
+    no matching between endpoints of the same participant: the transport delivers within the
+    process itself (see intra_process.py).
     """
-    policies = [Policy.DataRepresentation(use_cdrv0_representation=True)]
-    if ignore_local:
-        policies.append(Policy.IgnoreLocal.Participant)
+    policies = [Policy.DataRepresentation(use_cdrv0_representation=True),
+                Policy.IgnoreLocal.Participant]
     if profile.reliability == ReliabilityPolicy.RELIABLE:
         policies.append(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)))
     else:

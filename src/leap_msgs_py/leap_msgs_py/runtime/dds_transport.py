@@ -168,8 +168,7 @@ class DdsTransport:
         return entry[0]
 
     def create_publisher(self, node, msg_type, topic, qos):
-        writer = DataWriter(self.participant, self._topic(topic, msg_type),
-                            qos=cfg.cyclone_qos(qos, ignore_local=True))
+        writer = DataWriter(self.participant, self._topic(topic, msg_type), qos=cfg.cyclone_qos(qos))
         pub = DdsPublisher(self, node, writer, topic, msg_type, qos)
         self._endpoints.append(pub)
         self.local.add_publisher(pub)
@@ -177,8 +176,7 @@ class DdsTransport:
         return pub
 
     def create_subscription(self, node, msg_type, topic, callback, qos):
-        reader = DataReader(self.participant, self._topic(topic, msg_type),
-                            qos=cfg.cyclone_qos(qos, ignore_local=True))
+        reader = DataReader(self.participant, self._topic(topic, msg_type), qos=cfg.cyclone_qos(qos))
         sub = DdsSubscription(self, node, reader, topic, msg_type, callback, qos)
         self._endpoints.append(sub)
         self.local.add_subscription(sub)
