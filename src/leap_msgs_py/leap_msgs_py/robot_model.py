@@ -9,7 +9,7 @@ senses (a V seen from above): ``a_R = (-sin c, cos c, 0)``, ``a_L = (sin c, cos 
 joint angle, speed and torque are about its own +a axis, relative to the body.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -44,7 +44,8 @@ def rpm_per_volt_to_kt(kv):
 
 @dataclass
 class RobotParams:
-    values: dict   # flat 'robot.*' parameters
+    values: dict   # flat 'robot.*' parameters (read-only once loaded)
+    _mass_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     # --- loading ---------------------------------------------------------------------------
     @classmethod
@@ -206,7 +207,7 @@ class RobotParams:
         loop for 0.9 s). The parameters are read-only once loaded; the arrays returned are
         copies."""
         key = (float(leg_extension), bool(wheel_spin))
-        cache = self.__dict__.setdefault("_mass_cache", {})
+        cache = self._mass_cache
         if key not in cache:
             if len(cache) >= 512:
                 cache.clear()
