@@ -12,9 +12,9 @@ import math
 import numpy as np
 
 from leap_control.balance import model_balance_offset
-from leap_control.control_common import ModeGatedController, lean_angles, quaternion_from_lean, rotation_matrix
+from leap_control.control_common import ModeGatedController, lean_angles, rotation_matrix
 from leap_control.flight import AerialController, AerialGains
-from leap_control.jump_planner import BalancePoint, GravityMeter, JumpPlanner, LaunchLimits
+from leap_control.jump_planner import BalancePoint, GravityMeter, JumpPlanner, LaunchLimits, corrected_attitude
 from leap_control.modes import Mode
 from leap_control.thrust import PushModel, ThrustController, ThrustParams, launch_lean, lean_state, offset_along
 from leap_msgs_py import msg
@@ -128,10 +128,7 @@ class JumpControllerNode(ModeGatedController):
 
     def _corrected(self, rotation):
         """The estimated attitude with the balance-point bias (a body-fixed tilt) taken out."""
-        b = self._bias()
-        if not np.any(b):
-            return rotation
-        return rotation @ rotation_matrix(quaternion_from_lean(b[0], b[1])).T
+        return corrected_attitude(rotation, self._bias())
 
     def _bias_world(self):
         """The bias as a world-aligned lean (/leap/lean_setpoint convention)."""
