@@ -26,10 +26,6 @@ from leap_msgs_py.runtime import Node, init, ok, shutdown, spin_once
 NODE_NAME = "accel_calibrator"
 
 
-def _stamp_s(stamp):
-    return int(stamp.sec) + int(stamp.nanosec) * 1e-9
-
-
 def _vectors(m):
     w, f = m.angular_velocity, m.linear_acceleration
     return [w.x, w.y, w.z], [f.x, f.y, f.z]
@@ -39,7 +35,7 @@ def poses_from_messages(imu_messages, collector, report=None):
     """Feed sensor_msgs/Imu messages (any object with header/angular_velocity/linear_acceleration)."""
     for m in imu_messages:
         gyro, accel = _vectors(m)
-        pose = collector.add(_stamp_s(m.header.stamp), gyro, accel)
+        pose = collector.add(msg.ns_from_stamp(m.header.stamp) * 1e-9, gyro, accel)
         if pose is not None and report:
             report(len(collector.poses), pose)
     return collector.poses
