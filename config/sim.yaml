@@ -12,6 +12,7 @@ sim_bridge:
     physics_hz: 1000               # >= 1000, a multiple of control_hz
     control_hz: 500                # [paper] 500 Hz loop
     command_timeout: 0.02          # s without /joint_commands -> zero effort
+    command_delay_periods: 0       # latency model: commands take effect this many periods late
     render_dir: ""                 # "" = no pictures; else PNG frames + run.gif here
     render_fps: 25.0               # frames per simulated second
     imu:                           # MPU6050 (datasheet values; biases: residual after calibration)

@@ -85,6 +85,41 @@ def test_command_hold_refuses_bad_commands():
     assert hold.efforts(1.02) == {"leg": 3.0} and hold.efforts(1.021) == {}
 
 
+def test_command_hold_with_a_delay_applies_each_command_that_much_later():
+    hold = CommandHold(0.02, delay_s=0.004)
+    assert hold.update(["leg"], [1.0], 0.000) is None
+    assert hold.update(["leg"], [2.0], 0.002) is None
+    assert hold.efforts(0.002) == {}                      # nothing has taken effect yet
+    assert hold.efforts(0.004) == {"leg": 1.0}
+    assert hold.efforts(0.006) == {"leg": 2.0}
+    assert hold.efforts(0.026) == {"leg": 2.0} and hold.efforts(0.0261) == {}   # fresh from 0.006
+    hold.update(["leg"], [3.0], 0.030)
+    assert hold.update(["nope"], [1.0], 0.031) == "unknown joint 'nope'"
+    assert hold.efforts(0.034) == {}                      # a refusal also drops what was queued
+    with pytest.raises(ValueError, match="delay"):
+        CommandHold(0.02, delay_s=float("nan"))
+
+
+@pytest.mark.parametrize("delay", [0, 1, 2])
+def test_command_delay_periods_shifts_the_applied_effort_by_whole_periods(delay):
+    ex, bridge, probe = make(command_delay_periods=delay)
+    ex.spin_until(2_000_000)
+    probe.cmd.publish(m.JointState(name=["leg"], effort=[5.0]))    # arrives with sample 1 (2 ms)
+    applied = []
+    for k in range(2, 7):
+        ex.spin_until(k * 2_000_000)
+        applied.append(probe.last("/joint_states").effort[2] != 0.0)
+    # without delay the physics step after the command (2 -> 4 ms) carries it: the 4 ms sample
+    # reports it; each period of delay moves that one sample later
+    assert applied.index(True) == delay, applied
+    ex.shutdown()
+
+
+def test_command_delay_periods_must_be_a_whole_number():
+    with pytest.raises(ValueError, match="command_delay_periods"):
+        make(command_delay_periods=-1)
+
+
 def test_angular_impulse_topic_pushes_the_robot_about_the_foot():
     ex, bridge, probe = make()
     ex.spin_until(2_000_000)

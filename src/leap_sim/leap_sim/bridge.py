@@ -4,7 +4,12 @@
 arrived; ``efforts(now)`` gives them while fresh (age <= timeout), else zero for every joint.
 A command naming an unknown joint, with mismatched lengths or non-finite efforts is refused as a
 whole (zero effort until a good one arrives) and the reason is returned for the node to log.
+
+With ``delay_s`` > 0 it is also a latency model: an accepted command takes effect ``delay_s``
+after it arrived (a transport that answers one control period late is ``delay_s`` = one period),
+and its freshness counts from then. A refused command still zeroes the efforts at once.
 """
+import collections
 import math
 
 from leap_msgs_py import msg as m
@@ -14,9 +19,12 @@ _JOINT_SET = frozenset(JOINT_NAMES)
 
 
 class CommandHold:
-    def __init__(self, timeout_s=0.02):
-        self.timeout_s = timeout_s
+    def __init__(self, timeout_s=0.02, delay_s=0.0):
+        if not (math.isfinite(delay_s) and delay_s >= 0.0):
+            raise ValueError(f"command delay must be a finite number >= 0 s, got {delay_s!r}")
+        self.timeout_s, self.delay_s = timeout_s, delay_s
         self._efforts, self._t = {}, None
+        self._queued = collections.deque()     # (time it takes effect, efforts), delay_s > 0
 
     def update(self, names, efforts, now_s):
         """Take a command; returns None if accepted, else the reason it was refused."""
@@ -36,11 +44,18 @@ class CommandHold:
                         break
         if reason:
             self._efforts, self._t = {}, None
+            self._queued.clear()
             return reason
-        self._efforts, self._t = dict(zip(names, map(float, efforts))), now_s
+        command = dict(zip(names, map(float, efforts)))
+        if self.delay_s > 0.0:
+            self._queued.append((now_s + self.delay_s, command))
+        else:
+            self._efforts, self._t = command, now_s
         return None
 
     def efforts(self, now_s):
+        while self._queued and self._queued[0][0] <= now_s + 1e-9:
+            self._t, self._efforts = self._queued.popleft()
         if self._t is None or now_s - self._t > self.timeout_s + 1e-9:
             return {}
         return dict(self._efforts)

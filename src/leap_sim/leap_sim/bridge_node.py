@@ -18,7 +18,8 @@ latency" (values p50_ms, p99_ms, max_ms, missed_share, periods since the start, 
 the last interval), and shutdown logs the whole run's figures in one line.
 
 Parameters (config/sim.yaml): gravity, terrain.{type,height,distance,heading_deg}, initial_pose,
-seed, noise, physics_hz, control_hz, command_timeout, imu.* (leap_sim.sensors.ImuSpec),
+seed, noise, physics_hz, control_hz, command_timeout, command_delay_periods (a latency model: each
+command takes effect that many control periods after it arrived; default 0), imu.* (leap_sim.sensors.ImuSpec),
 contact.* (SimRobot options), render_dir, render_fps, diagnostics_period, plus every robot.*
 parameter; own process only: wait_for_clock_subscribers and wait_timeout (time stays at 0 until
 that many nodes listen to /clock, at most wait_timeout wall s), then wait_for_sensor_subscribers
@@ -64,7 +65,10 @@ class SimBridgeNode(Node):
         self._imu_builder = ImuMessageBuilder(spec.gyro_sigma ** 2, spec.accel_sigma ** 2)
         self.period_ns = int(round(1e9 / self.control_hz))
         self.steps = 0
-        self.commands = CommandHold(self.timeout)
+        delay = d("command_delay_periods", 0).value
+        if isinstance(delay, bool) or not isinstance(delay, int) or delay < 0:
+            raise ValueError(f"sim_bridge: command_delay_periods must be an integer >= 0, got {delay!r}")
+        self.commands = CommandHold(self.timeout, delay * self.period_ns * 1e-9)
         self._setup_render(d("render_dir", "").value, d("render_fps", 25.0).value)
         self._composed = getattr(self.context.transport, "forces_sim_time", False)
         self.wait_for = 0 if self._composed else d("wait_for_clock_subscribers", 0).value
