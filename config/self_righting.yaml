@@ -8,11 +8,13 @@ self_righting_controller:
     speed_step: 0.3                     # m/s added per retry after a vault short of the catch (half taken off after one past upright)
     flip_accel: 3.0                     # m/s^2 speed ramp while rolling up (~1.6 m run-up)
     roll_timeout: 3.0                   # s
+    roll_yaw_kp: 0.2                    # N m per rad/s: the run-up's yaw-rate loop (a yaw rate left at the brake becomes a spin about the leg when up)
+    roll_yaw_ki: 1.0                    # N m per rad of integrated yaw-rate error
     brake_timeout: 1.5                  # s in brake without tipping up -> failed attempt
     tip_tilt_deg: 45.0                  # brake -> tip once the tilt (body z from vertical) is below this
     tip_max_extension: 0.15             # m: the leg shapes the tip-up energy within 0..this
-    tip_leg_kp: 3000.0                  # N/m driving the leg to the energy-shaping extension
-    tip_leg_kd: 60.0                    # N s/m
+    tip_leg_kp: 1500.0                  # N/m driving the leg to the energy-shaping extension
+    tip_leg_kd: 40.0                    # N s/m
     tip_rate_gain: 10.0                 # 1/s: wheels steer the pitch rate onto the separatrix
     tip_wheels_add_energy: false        # wheels also speed the pitch up (spends their momentum)
     roll_bandwidth: 0.0                 # rad/s: roll hold with the wheels while tipping; 0 = off (it spins the body about the leg)

@@ -55,11 +55,13 @@ class SelfRightingConfig:
                                      # off after an overshoot)
     flip_accel: float = 3.0          # m/s^2 speed ramp while rolling up (~1.6 m run-up)
     roll_timeout: float = 3.0        # s
+    roll_yaw_kp: float = 0.2         # N m per rad/s: the run-up's yaw-rate loop (RollingConfig.yaw_kp)
+    roll_yaw_ki: float = 1.0         # N m per rad (RollingConfig.yaw_ki)
     brake_timeout: float = 1.5       # s in brake without tipping up -> failed attempt
     tip_tilt_deg: float = 45.0       # brake -> tip once the tilt (body z from vertical) is below this
     tip_max_extension: float = 0.15  # m: the leg shapes the tip-up energy within 0..this
-    tip_leg_kp: float = 3000.0       # N/m driving the leg to the energy-shaping extension
-    tip_leg_kd: float = 60.0         # N s/m
+    tip_leg_kp: float = 1500.0       # N/m driving the leg to the energy-shaping extension
+    tip_leg_kd: float = 40.0         # N s/m
     tip_rate_gain: float = 10.0      # 1/s: wheels steer the pitch rate onto the separatrix
     tip_wheels_add_energy: bool = False  # wheels also speed the pitch up (spends their momentum)
     roll_bandwidth: float = 0.0      # rad/s: roll hold with the wheels while tipping (0: off, the
@@ -139,7 +141,7 @@ class SelfRighting:
             max_speed=max(self.cfg.flip_speed, self.cfg.flip_speed_narrow)
             + self.cfg.speed_step * self.cfg.max_attempts,
             max_accel=self.cfg.flip_accel, brake_decel=4.0, command_timeout=1.0,
-            common_torque_limit=0.0))
+            common_torque_limit=0.0, yaw_kp=self.cfg.roll_yaw_kp, yaw_ki=self.cfg.roll_yaw_ki))
         self.hold = [SaturatedPI(0.05, 0.4, self.torque_limit, 0.2) for _ in range(2)]
         self.balance = BalanceController(params, balance_config or BalanceConfig(), gravity)
         self.gravity = gravity
