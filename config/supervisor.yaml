@@ -10,7 +10,7 @@ mode_supervisor:
     request_timeout: 1.0             # s a request whose guard does not hold yet is kept and retried
     imu_timeout: 0.1                 # s without /imu/data in balancing/leaning -> fallen
     republish_period: 0.05           # s: /leap/mode republished at 20 Hz
-    request_hold: 1.0                # s: a request before the first /imu/data waits this long for it
+    request_hold: 5.0                # s: a request before the first /imu/data waits this long for it
     timeout:                         # s in a mode before its timeout row fires; 0 disables
       self_righting: 15.0            # -> fallen
       leaning: 3.0                   # -> balancing (lean never reached)

@@ -31,7 +31,8 @@ class ModeSupervisorNode(Node):
                            for k, v in defaults.timeouts.items()}
         period = self.declare_parameter("republish_period", 0.05).value
         # a request that comes before the first /imu/data (guards need the tilt) waits this long
-        self.request_hold = float(self.declare_parameter("request_hold", 1.0).value)
+        # (every node its own process, the first /imu/data reached the supervisor 1-2 s in)
+        self.request_hold = float(self.declare_parameter("request_hold", 5.0).value)
         self._held = None                  # (request, receive time) waiting for an attitude
         self.logic = ModeSupervisor(SupervisorConfig(**cfg), t0=self._now())
         self.mode_pub = self.create_publisher(msg.String, "/leap/mode", qos_profile_latched)
