@@ -3,12 +3,14 @@
 Works on every transport (rclpy, Cyclone DDS, composed): topics are discovered with
 ``get_topic_names_and_types()`` and re-polled so late publishers are caught; latched topics are
 subscribed transient local, so their last message is recorded whenever the recorder joins.
+Messages are taken serialized (``raw=True``, as rosbag2 does) and written as they came: no
+decoding and encoding again per message.
 """
 import time
 
 from leap_msgs_py.runtime import Node, run_node
 
-from leap_bringup.bag.msgdefs import UnknownTypeError, class_for, serialize
+from leap_bringup.bag.msgdefs import UnknownTypeError, class_for
 from leap_bringup.bag.selection import (CONTRACT_TYPES, TopicSelection, offered_qos, reported_qos,
                                         subscription_qos)
 from leap_bringup.bag.writer import BagWriter
@@ -78,10 +80,11 @@ class BagRecorderNode(Node):
     def _listen(self, name, msg_class, qos):
         self._sub_qos[name] = qos
         self._recorded[name] = self.create_subscription(
-            msg_class, name, lambda m, n=name: self._on_message(n, m), qos)
+            msg_class, name, lambda data, n=name: self._on_message(n, data), qos, raw=True)
 
-    def _on_message(self, name, message):
-        self.writer.write(name, serialize(message), self.get_clock().now().nanoseconds)
+    def _on_message(self, name, data):
+        """``data``: the message as it came off the wire (raw subscription), stored unchanged."""
+        self.writer.write(name, data, self.get_clock().now().nanoseconds)
 
     @property
     def recorded_topics(self):

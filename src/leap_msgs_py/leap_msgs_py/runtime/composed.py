@@ -43,8 +43,8 @@ class ComposedPublisher:
 
 
 class ComposedSubscription:
-    def __init__(self, node, topic, callback, qos):
-        self.node, self._topic, self.callback, self.qos = node, topic, callback, qos
+    def __init__(self, node, topic, callback, qos, raw=False):
+        self.node, self._topic, self.callback, self.qos, self.raw = node, topic, callback, qos, raw
         self.topic_name = topic.name
         self.msg_type = topic.msg_type
 
@@ -104,12 +104,12 @@ class ComposedExecutor:
         t.pubs.append(pub)
         return pub
 
-    def create_subscription(self, node, msg_type, topic, callback, qos):
+    def create_subscription(self, node, msg_type, topic, callback, qos, raw=False):
         t = self._topic(topic, msg_type)
-        sub = ComposedSubscription(node, t, callback, qos)
+        sub = ComposedSubscription(node, t, callback, qos, raw)
         t.subs.append(sub)
         if t.latched is not None and qos.latched:
-            self._queue.append((sub, t.latched))
+            self._queue.append((sub, t.latched.serialize() if raw else t.latched))
         return sub
 
     def create_timer(self, node, period_ns, callback):
@@ -147,8 +147,13 @@ class ComposedExecutor:
     def deliver(self, topic, message, latched):
         if latched:
             topic.latched = message
+        data = None
         for sub in topic.subs:
-            self._queue.append((sub, message))
+            if sub.raw:
+                data = message.serialize() if data is None else data
+                self._queue.append((sub, data))
+            else:
+                self._queue.append((sub, message))
 
     # --- running ----------------------------------------------------------------------------
     def add_node(self, node_cls, name=None, parameters=None, remaps=None, cli_args=()):

@@ -18,7 +18,9 @@ import time as _time
 
 from cyclonedds.builtin import (BuiltinDataReader, BuiltinTopicDcpsPublication,
                                 BuiltinTopicDcpsSubscription)
-from cyclonedds.core import GuardCondition, InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+from cyclonedds._clayer import ddspy_take
+from cyclonedds.core import (DDSException, GuardCondition, InstanceState, ReadCondition, SampleState,
+                             ViewState, WaitSet)
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
@@ -76,9 +78,10 @@ class DdsPublisher:
 
 
 class DdsSubscription:
-    def __init__(self, transport, node, reader, topic_name, msg_type, callback, qos):
+    def __init__(self, transport, node, reader, topic_name, msg_type, callback, qos, raw=False):
         self._transport, self.node, self._reader = transport, node, reader
         self.topic_name, self.msg_type, self.callback, self.qos = topic_name, msg_type, callback, qos
+        self.raw = raw
         self.condition = ReadCondition(reader, ANY)
         self.created = _time.monotonic()
 
@@ -87,7 +90,14 @@ class DdsSubscription:
                 + self._transport.local.publisher_count(self))
 
     def take(self):
-        return [s for s in self._reader.take(N=TAKE_BATCH) if s.sample_info.valid_data]
+        """[(message or, raw, its CDR bytes; SampleInfo)] of the valid samples waiting."""
+        got = ddspy_take(self._reader._ref, ANY, TAKE_BATCH)
+        if isinstance(got, int):
+            raise DDSException(got, f"taking from '{self.topic_name}'")
+        if self.raw:
+            return [(bytes(data), info) for data, info in got if info.valid_data]
+        decode = self.msg_type.deserialize
+        return [(decode(data), info) for data, info in got if info.valid_data]
 
     def destroy(self):
         self._transport._forget(self)
@@ -175,9 +185,9 @@ class DdsTransport:
         self._check_types(new_local=pub)
         return pub
 
-    def create_subscription(self, node, msg_type, topic, callback, qos):
+    def create_subscription(self, node, msg_type, topic, callback, qos, raw=False):
         reader = DataReader(self.participant, self._topic(topic, msg_type), qos=cfg.cyclone_qos(qos))
-        sub = DdsSubscription(self, node, reader, topic, msg_type, callback, qos)
+        sub = DdsSubscription(self, node, reader, topic, msg_type, callback, qos, raw)
         self._endpoints.append(sub)
         self.local.add_subscription(sub)
         self._waitset.attach(sub.condition)
@@ -282,12 +292,12 @@ class DdsTransport:
         subs = [s for s in self._endpoints if isinstance(s, DdsSubscription) and s.node in nodes]
         batch = []
         for order, sub in enumerate(subs):
-            for sample in sub.take():
-                batch.append((sample.sample_info.source_timestamp, order, sub, sample))
+            for payload, info in sub.take():
+                batch.append((info.source_timestamp, order, sub, payload))
         batch.sort(key=lambda item: item[:2])
-        for _stamp, _order, sub, sample in batch:
+        for _stamp, _order, sub, payload in batch:
             if sub in self._endpoints:
-                sub.callback(sample)
+                sub.callback(payload)
 
     @staticmethod
     def _due(timers):

@@ -3,7 +3,8 @@
 As rclcpp's intra-process communication in a component container: a message published in a
 process goes straight to the subscriptions of that process (the same object, no serialization),
 and over DDS only to other processes (our readers and writers carry Cyclone's IgnoreLocal policy,
-so nothing arrives twice). Outside tools — ``ros2 topic echo``, a bag recorder in another
+so nothing arrives twice); a raw subscription (``raw=True``) gets the message serialized, once
+per message however many raw subscriptions it has. Outside tools — ``ros2 topic echo``, a bag recorder in another
 process — still see every message on the wire.
 
 DDS matching rules apply between local endpoints as between remote ones: a reliable subscription
@@ -46,7 +47,8 @@ class LocalBus:
         self._subs[sub.topic_name].append(sub)
         for pub in self._pubs[sub.topic_name]:
             if pub in self._latched and compatible(pub.qos, sub.qos):
-                self._pending.append((sub, self._latched[pub]))
+                latched = self._latched[pub]
+                self._pending.append((sub, latched.serialize() if sub.raw else latched))
 
     def remove(self, endpoint):
         for table in (self._subs, self._pubs):
@@ -67,9 +69,14 @@ class LocalBus:
     def publish(self, pub, message):
         if pub.qos.durability == DurabilityPolicy.TRANSIENT_LOCAL:
             self._latched[pub] = message
+        data = None
         for sub in self._subs.get(pub.topic_name, ()):
             if compatible(pub.qos, sub.qos):
-                self._pending.append((sub, message))
+                if sub.raw:        # a raw subscription gets the bytes, serialized once
+                    data = message.serialize() if data is None else data
+                    self._pending.append((sub, data))
+                else:
+                    self._pending.append((sub, message))
 
     def has_work_for(self, nodes):
         return any(s.node in nodes for s, _ in self._pending)

@@ -178,9 +178,11 @@ class Node:
         self._publishers.append(pub)
         return pub
 
-    def create_subscription(self, msg_type, topic, callback, qos_profile, **_kw):
+    def create_subscription(self, msg_type, topic, callback, qos_profile, *, raw=False, **_kw):
+        """As rclpy's: with ``raw=True`` the callback gets each message serialized (CDR bytes with
+        their encapsulation header, what a bag stores) instead of the message object."""
         sub = self.context.transport.create_subscription(
-            self, msg_type, self.resolve_topic_name(topic), callback, as_profile(qos_profile))
+            self, msg_type, self.resolve_topic_name(topic), callback, as_profile(qos_profile), raw=bool(raw))
         self._subscriptions.append(sub)
         return sub
 

@@ -159,10 +159,10 @@ class RclpyTransport:
         self._check_type(ros_node, msg_type, topic)
         return ros_node.create_publisher(msg_type, topic, to_rclpy_qos(qos))
 
-    def create_subscription(self, node, msg_type, topic, callback, qos):
+    def create_subscription(self, node, msg_type, topic, callback, qos, raw=False):
         ros_node = self.ros_node(node)
         self._check_type(ros_node, msg_type, topic)
-        return ros_node.create_subscription(msg_type, topic, callback, to_rclpy_qos(qos))
+        return ros_node.create_subscription(msg_type, topic, callback, to_rclpy_qos(qos), raw=raw)
 
     def destroy_publisher(self, node, publisher):
         self.ros_node(node).destroy_publisher(publisher)
