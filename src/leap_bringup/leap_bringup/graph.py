@@ -32,6 +32,17 @@ STACK = [
     ("leap_control", "landing_controller", "leap_control.landing_node:LandingControllerNode", "jump.yaml"),
 ]
 
+#: sensor topic -> the executables of :data:`STACK` that read it; as separate processes the sim
+#: bridge holds its clock until all of them (and the bag recorder) have matched, so that none
+#: misses the start (the estimator, the slowest to construct, used to get its first sample ~2 s
+#: late with every node its own process). test_graph checks this against the nodes.
+SENSOR_READERS = {
+    "/joint_states": ("attitude_estimator", "balance_controller", "rolling_controller",
+                      "self_righting_controller", "jump_controller", "flight_controller",
+                      "landing_controller"),
+    "/imu/data_raw": ("attitude_estimator", "rolling_controller", "self_righting_controller"),
+}
+
 
 def control_stack(use_sim_time, extra_params_files=()):
     """Estimator, supervisor and every controller, each with robot.yaml and its own params file."""

@@ -25,7 +25,8 @@ from leap_msgs_py import msg as m
 from leap_msgs_py.qos import DurabilityPolicy, QoSProfile
 from leap_msgs_py.runtime import Node
 
-from leap_bringup.graph import available as graph_available, STACK, config_file, control_stack
+from leap_bringup.graph import (available as graph_available, SENSOR_READERS, STACK, config_file,
+                                 control_stack)
 from leap_bringup.launch_description import NodeSpec
 from leap_bringup.robot_launch import ARRANGEMENTS, arrange
 from leap_bringup.scenario import Scenario, ScenarioError, load
@@ -40,14 +41,18 @@ STACK_LABELS = tuple(executable for _, executable, _, _ in STACK)
 DEFAULT_ARRANGEMENT = "one"
 
 
-def bridge_spec(scenario, composed, render_dir="", seed=None, n_listeners=0, sensor_readers=0, truth_readers=0):
+def bridge_spec(scenario, composed, render_dir="", seed=None, n_listeners=0, readers=None):
+    """``readers``: {topic: matched readers to wait for} on /joint_states, /imu/data_raw and
+    /sim/ground_truth (own process only)."""
     params = dict(scenario.bridge_parameters(), use_sim_time=False, render_dir=render_dir or "")
     if seed is not None:
         params["seed"] = seed
     if not composed:
+        readers = readers or {}
         params["wait_for_clock_subscribers"] = n_listeners
-        params["wait_for_sensor_subscribers"] = sensor_readers
-        params["wait_for_truth_subscribers"] = truth_readers
+        for name, topic in (("joint_state", "/joint_states"), ("imu", "/imu/data_raw"),
+                            ("truth", "/sim/ground_truth")):
+            params[f"wait_for_{name}_subscribers"] = int(readers.get(topic, 0))
     return NodeSpec("leap_sim", "sim_bridge", BRIDGE_PLUGIN, parameters=params,
                     params_files=[config_file("robot.yaml"), config_file("sim.yaml")])
 
@@ -76,13 +81,20 @@ def build_specs(scenario, composed, bag=None, render=None, seed=None, out=sys.st
             out.write("[sim] warning: no bag recorder available: --bag ignored\n")
     listeners = len(stack) + len(tail)
     recording = any(spec.plugin == RECORDER_PLUGIN for spec in tail)
-    estimating = any(spec.executable == "attitude_estimator" for spec in stack)
-    bridge = bridge_spec(scenario, composed, render, seed, listeners,
-                         sensor_readers=int(estimating) + int(recording), truth_readers=int(recording))
+    bridge = bridge_spec(scenario, composed, render, seed, listeners, sensor_readers(stack, recording))
     specs = [bridge] + stack + tail
     runner = tail[-1]
     runner.parameters["expected_subscribers"] = expected_subscribers(scenario, specs, recording) or [""]
     return specs
+
+
+def sensor_readers(stack, recording):
+    """{topic: readers} the bridge waits for: the launched nodes of SENSOR_READERS, the recorder."""
+    launched = {spec.executable for spec in stack}
+    counts = {topic: sum(1 for exe in exes if exe in launched) + int(recording)
+              for topic, exes in SENSOR_READERS.items()}
+    counts["/sim/ground_truth"] = int(recording)
+    return counts
 
 
 def expected_subscribers(scenario, specs, recording):

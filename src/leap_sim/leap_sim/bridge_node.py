@@ -22,9 +22,9 @@ seed, noise, physics_hz, control_hz, command_timeout, command_delay_periods (a l
 command takes effect that many control periods after it arrived; default 0), imu.* (leap_sim.sensors.ImuSpec),
 contact.* (SimRobot options), render_dir, render_fps, diagnostics_period, plus every robot.*
 parameter; own process only: wait_for_clock_subscribers and wait_timeout (time stays at 0 until
-that many nodes listen to /clock, at most wait_timeout wall s), then wait_for_sensor_subscribers
-(matched readers on /joint_states and /imu/data_raw), wait_for_truth_subscribers
-(/sim/ground_truth), at most sensor_wait_timeout wall s more.
+that many nodes listen to /clock, at most wait_timeout wall s), then wait_for_joint_state_subscribers,
+wait_for_imu_subscribers, wait_for_truth_subscribers (matched readers on /joint_states,
+/imu/data_raw, /sim/ground_truth), at most sensor_wait_timeout wall s more.
 """
 import math
 import time
@@ -41,6 +41,7 @@ from leap_sim.latency import LatencyMonitor
 from leap_sim.robot import DEFAULT_OPTIONS, SimRobot
 from leap_sim.sensors import ImuSpec
 
+NO_WAIT = (0, 0, 0)     # readers to wait for on /joint_states, /imu/data_raw, /sim/ground_truth
 IMU_DEFAULTS = {k: float(v.default) for k, v in ImuSpec.__dataclass_fields__.items()}
 
 
@@ -74,8 +75,8 @@ class SimBridgeNode(Node):
         self.wait_for = 0 if self._composed else d("wait_for_clock_subscribers", 0).value
         self.wait_timeout = d("wait_timeout", 20.0).value
         self._wait_start = time.monotonic()
-        self._sensor_wait = (0, 0) if self._composed else (d("wait_for_sensor_subscribers", 0).value,
-                                                           d("wait_for_truth_subscribers", 0).value)
+        self._sensor_wait = NO_WAIT if self._composed else tuple(
+            d(f"wait_for_{name}_subscribers", 0).value for name in ("joint_state", "imu", "truth"))
         self.sensor_wait_timeout = d("sensor_wait_timeout", 5.0).value
         self.latency = LatencyMonitor()
         self._diag_every = max(1, int(round(d("diagnostics_period", 1.0).value * self.control_hz)))
@@ -138,11 +139,10 @@ class SimBridgeNode(Node):
             if have < self.wait_for:
                 self.get_logger().warn(f"starting with {have} of {self.wait_for} /clock subscribers")
             self.wait_for, self._wait_start = 0, time.monotonic()
-        return self._sensor_wait != (0, 0) and self._waiting_for_sensor_readers()
+        return self._sensor_wait != NO_WAIT and self._waiting_for_sensor_readers()
 
     def _waiting_for_sensor_readers(self):
-        n_sensor, n_truth = self._sensor_wait
-        pubs = ((self.pub_joints, n_sensor), (self.pub_imu, n_sensor), (self.pub_truth, n_truth))
+        pubs = zip((self.pub_joints, self.pub_imu, self.pub_truth), self._sensor_wait)
         counts = [(pub.topic_name, pub.get_subscription_count(), n) for pub, n in pubs if n > 0]
         waited = time.monotonic() - self._wait_start
         short = [f"{t} {have}/{n}" for t, have, n in counts if have < n]
@@ -153,11 +153,11 @@ class SimBridgeNode(Node):
             self.get_logger().warn(f"sensor readers not all matched after {waited:.2f} s ({text}): starting anyway")
         else:
             self.get_logger().info(f"sensor readers matched after {waited:.2f} s ({text}): starting the clock")
-        self._sensor_wait = (0, 0)
+        self._sensor_wait = NO_WAIT
         return False
 
     def tick(self):
-        if (self.wait_for > 0 or self._sensor_wait != (0, 0)) and self._still_waiting():
+        if (self.wait_for > 0 or self._sensor_wait != NO_WAIT) and self._still_waiting():
             return
         self.sim.step(self.commands.efforts(self.steps * self.period_ns * 1e-9))
         self.steps += 1
