@@ -104,3 +104,26 @@ def test_the_readme_main_command_runs_the_demo_in_real_time_over_dds(tmp_path):
     log = proc.stdout + proc.stderr
     missed = float(log.split("control latency over ")[1].split("(")[1].split(" %")[0])
     assert missed < 1.0, log[-2000:]
+
+
+@pytest.mark.slow
+@pytest.mark.dds
+def test_the_demo_as_separate_processes_over_dds_in_real_time(tmp_path):
+    """`--arrangement stack`: the sim bridge, the control stack, the scenario runner and the bag
+    recorder as four processes over DDS. Most periods get their command a period late here
+    (40-80 % missed on this 2-core machine); the demo still passes the paper's sequence and ends
+    on the step (14 of 14 runs when this test was written; doc: latency, "Late commands"), and the
+    bridge reports the latency it measured."""
+    import os
+    bag = tmp_path / "demo_stack"
+    env = dict(os.environ, ROS_DOMAIN_ID=str(100 + (os.getpid() + 29) % 100))
+    proc = subprocess.run([sys.executable, "-m", "leap_bringup.launch_cli", "sim", "--scenario", str(DEMO),
+                           "--arrangement", "stack", "--bag", str(bag), "--no-report"],
+                          capture_output=True, text=True, timeout=600, cwd=ROOT, env=env)
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0, log[-3000:]
+    assert "started control_stack" in log                 # one process for the whole stack
+    summary = summarize(str(bag), load(str(DEMO)).terrain)
+    assert follows_paper_sequence(summary.mode_sequence), summary.modes
+    assert summary.on_step is True, summary
+    assert "control latency over " in log and "p99" in log
