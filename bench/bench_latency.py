@@ -102,7 +102,11 @@ from leap_bringup.scenario import load
 def generate_nodes():
     specs = sim_launch.build_specs(load({scenario!r}), composed=False)
     specs = [s for s in specs if s.package not in ("leap_estimation", "leap_control") or s.executable in {minimal!r}]
-    specs[0].parameters["wait_for_clock_subscribers"] = len(specs) - 1
+    bridge = specs[0].parameters
+    bridge["wait_for_clock_subscribers"] = len(specs) - 1
+    readers = sim_launch.sensor_readers([s for s in specs if s.package != "leap_sim"], False)
+    bridge["wait_for_joint_state_subscribers"] = readers["/joint_states"]
+    bridge["wait_for_imu_subscribers"] = readers["/imu/data_raw"]
     return specs
 """
 
