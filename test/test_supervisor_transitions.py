@@ -160,16 +160,39 @@ def test_request_within_dwell_is_deferred_then_applied():
 
 
 def test_request_before_first_attitude_waits_for_it_then_expires():
+    """A request before any attitude is held (its guards cannot be checked) for up to
+    ``request_hold``; its ``request_timeout`` then counts from the first attitude."""
     sup = ModeSupervisor(t0=0.0)
     assert sup.on_request("balance", 0.0) is None
-    sup.on_attitude(UP, 0.002)
+    assert "held until the first attitude" in sup.last_reason
+    sup.tick(3.0)                       # 3 s without attitude: still held (request_hold 5 s)
+    sup.on_attitude(UP, 3.002)
     assert sup.mode is M.BALANCING
     sup = ModeSupervisor(t0=0.0)
     sup.on_request("balance", 0.0)
-    sup.on_attitude(BAND, 0.5)
-    sup.on_attitude(BAND, 1.2)          # request expired
-    sup.on_attitude(UP, 1.3)
+    sup.on_attitude(BAND, 2.0)          # first attitude: the 1 s request_timeout starts now
+    sup.on_attitude(BAND, 2.9)
+    assert sup.pending is not None
+    sup.on_attitude(BAND, 3.1)          # expired
+    sup.on_attitude(UP, 3.2)
     assert sup.mode is M.IDLE and sup.pending is None
+    sup = ModeSupervisor(t0=0.0)
+    sup.on_request("balance", 0.0)
+    sup.tick(5.1)                       # no attitude within request_hold: dropped
+    assert sup.pending is None and "no attitude within 5 s" in sup.last_reason
+    sup.on_attitude(UP, 5.2)
+    assert sup.mode is M.IDLE
+
+
+def test_request_hold_zero_keeps_the_plain_request_timeout():
+    sup = ModeSupervisor(SupervisorConfig(request_hold=0.0), t0=0.0)
+    sup.on_request("balance", 0.0)
+    sup.on_attitude(UP, 0.5)            # within request_timeout of the request
+    assert sup.mode is M.BALANCING
+    sup = ModeSupervisor(SupervisorConfig(request_hold=0.0), t0=0.0)
+    sup.on_request("balance", 0.0)
+    sup.on_attitude(UP, 1.1)            # too late: counted from the request
+    assert sup.mode is M.IDLE
 
 
 @pytest.mark.parametrize("mode", list(M))

@@ -99,7 +99,12 @@ class SupervisorConfig:
     upright_tilt: float = math.radians(15.0)  # "upright" guard: tilt below this
     lying_tilt: float = math.radians(60.0)    # "lying" guard: tilt above this (hysteresis band between)
     min_dwell: float = 0.2            # s in a mode before a "dwell"-guarded request may leave it
-    request_timeout: float = 1.0      # s a refused-by-guard request is kept and retried
+    request_timeout: float = 1.0      # s a refused-by-guard request is kept and retried (counted
+                                      # from the first attitude if it came before any)
+    request_hold: float = 5.0         # s a request made before the first attitude waits for one
+                                      # (as separate processes the first request can beat the
+                                      # estimator's first sample); 0: no hold, request_timeout
+                                      # counts from the request
     imu_timeout: float = 0.1          # s without attitude in balancing/leaning -> fallen
     timeouts: dict = field(default_factory=lambda: {
         "self_righting": 15.0, "leaning": 3.0, "thrust": 1.0, "flight": 0.0, "landing": 5.0,
@@ -107,7 +112,7 @@ class SupervisorConfig:
 
     def validate(self):
         for name in ("tilt_limit_balancing", "tilt_limit_leaning", "fall_dwell", "upright_tilt",
-                     "lying_tilt", "min_dwell", "request_timeout", "imu_timeout"):
+                     "lying_tilt", "min_dwell", "request_timeout", "request_hold", "imu_timeout"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"supervisor parameter {name} must be a number >= 0, got {v!r}")
@@ -190,6 +195,8 @@ class ModeSupervisor:
         if not math.isfinite(tilt):
             self.last_reason = f"non-finite tilt {tilt}"
             return None
+        if self.tilt_t is None and self.pending is not None and self.config.request_hold > 0:
+            self.pending = (self.pending[0], t)      # its guards can be checked from now on
         self.tilt, self.tilt_t = tilt, t
         return self._tilt_guard(tilt, t) or self._retry(t)
 
@@ -234,15 +241,23 @@ class ModeSupervisor:
         guarded = "guard" in self.last_reason
         if result is None and guarded and not retry:
             self.pending = (trigger, t)
+            if self.tilt_t is None and self.config.request_hold > 0:
+                self.last_reason = (f"{trigger} held until the first attitude "
+                                    f"(at most {self.config.request_hold:g} s)")
         return result
 
     def _retry(self, t):
         if self.pending is None:
             return None
         trigger, t_req = self.pending
-        if t - t_req > self.config.request_timeout:
+        waiting = self.tilt_t is None and self.config.request_hold > 0   # guards not checkable yet
+        limit = self.config.request_hold if waiting else self.config.request_timeout
+        if t - t_req > limit:
             self.pending = None
-            self.last_reason = f"{trigger} dropped: guards did not hold within {self.config.request_timeout} s"
+            self.last_reason = (f"{trigger} dropped: no attitude within {limit:g} s" if waiting else
+                                f"{trigger} dropped: guards did not hold within {limit} s")
+            return None
+        if waiting:
             return None
         before = self.mode
         result = self._request(trigger, t, retry=True)

@@ -14,7 +14,7 @@ from leap_msgs_py.qos import (QoSProfile, qos_profile_latched, qos_profile_relia
 from leap_msgs_py.runtime import Node, run_node
 
 _DEGREE_PARAMS = ("tilt_limit_balancing", "tilt_limit_leaning", "upright_tilt", "lying_tilt")
-_SECOND_PARAMS = ("fall_dwell", "min_dwell", "request_timeout", "imu_timeout")
+_SECOND_PARAMS = ("fall_dwell", "min_dwell", "request_timeout", "request_hold", "imu_timeout")
 
 
 class ModeSupervisorNode(Node):
@@ -30,10 +30,6 @@ class ModeSupervisorNode(Node):
         cfg["timeouts"] = {k: float(self.declare_parameter(f"timeout.{k}", float(v)).value)
                            for k, v in defaults.timeouts.items()}
         period = self.declare_parameter("republish_period", 0.05).value
-        # a request that comes before the first /imu/data (guards need the tilt) waits this long
-        # (every node its own process, the first /imu/data reached the supervisor 1-2 s in)
-        self.request_hold = float(self.declare_parameter("request_hold", 5.0).value)
-        self._held = None                  # (request, receive time) waiting for an attitude
         self.logic = ModeSupervisor(SupervisorConfig(**cfg), t0=self._now())
         self.mode_pub = self.create_publisher(msg.String, "/leap/mode", qos_profile_latched)
         self.command_pub = self.create_publisher(msg.JointState, "/joint_commands", qos_profile_reliable_last)
@@ -65,21 +61,7 @@ class ModeSupervisorNode(Node):
             self.get_logger().info(f"{what}: {self.logic.last_reason}")
 
     def _on_request(self, m):
-        if self.logic.tilt_t is None and self.request_hold > 0:
-            self._held = (m.data, self._now())
-            self.get_logger().info(f"request '{m.data}' held until the first /imu/data "
-                                   f"(at most {self.request_hold:g} s)")
-            return
         self._after(self.logic.on_request(m.data, self._now()), f"request '{m.data}'")
-
-    def _release_held(self):
-        request, t_received = self._held
-        self._held = None
-        if self._now() - t_received <= self.request_hold:
-            self._after(self.logic.on_request(request, self._now()), f"request '{request}'")
-        else:
-            self.get_logger().warn(f"request '{request}' dropped: no /imu/data within "
-                                   f"{self.request_hold:g} s")
 
     def _on_event(self, m):
         self._after(self.logic.on_event(m.data, self._now()), "")
@@ -94,16 +76,16 @@ class ModeSupervisorNode(Node):
             self._after(self.logic.on_attitude(tilt_angle(q), t), "")
         except ValueError as exc:
             self.get_logger().warn(f"/imu/data: {exc}", throttle_duration_sec=1.0)
-        if self._held is not None and self.logic.tilt_t is not None:
-            self._release_held()
         if self.logic.mode in SUPERVISOR_ZERO_EFFORT_MODES:
             self.command_pub.publish(joint_command(m.header.stamp, self.logic.mode))
 
     def _on_timer(self):
         now = self._now()
-        if self._held is not None and now - self._held[1] > self.request_hold:
-            self._release_held()
-        self._after(self.logic.tick(now), "")
+        waiting = self.logic.pending
+        transition = self.logic.tick(now)
+        self._after(transition, "")
+        if waiting is not None and self.logic.pending is None and transition is None:
+            self.get_logger().warn(f"request {self.logic.last_reason}")   # held or retried, dropped
         self._publish_mode()
         imu_t = self.logic.tilt_t
         if self.logic.mode in SUPERVISOR_ZERO_EFFORT_MODES and (imu_t is None or now - imu_t > 0.05):
