@@ -147,6 +147,7 @@ class ModeSupervisor:
         self.tilt_t = None
         self._over_since = None
         self.pending = None            # (trigger, t) of a request whose guards did not hold yet
+        self.dropped = None            # why the last pending request was dropped (the node logs, clears)
         self.history = []
         self.last_reason = ""
 
@@ -195,7 +196,7 @@ class ModeSupervisor:
         if not math.isfinite(tilt):
             self.last_reason = f"non-finite tilt {tilt}"
             return None
-        if self.tilt_t is None and self.pending is not None and self.config.request_hold > 0:
+        if self.pending is not None and self._awaiting_attitude():
             self.pending = (self.pending[0], t)      # its guards can be checked from now on
         self.tilt, self.tilt_t = tilt, t
         return self._tilt_guard(tilt, t) or self._retry(t)
@@ -241,21 +242,26 @@ class ModeSupervisor:
         guarded = "guard" in self.last_reason
         if result is None and guarded and not retry:
             self.pending = (trigger, t)
-            if self.tilt_t is None and self.config.request_hold > 0:
+            if self._awaiting_attitude():
                 self.last_reason = (f"{trigger} held until the first attitude "
                                     f"(at most {self.config.request_hold:g} s)")
         return result
+
+    def _awaiting_attitude(self):
+        """A request is held, not retried, while no attitude has come (its guards need the tilt)."""
+        return self.tilt_t is None and self.config.request_hold > 0
 
     def _retry(self, t):
         if self.pending is None:
             return None
         trigger, t_req = self.pending
-        waiting = self.tilt_t is None and self.config.request_hold > 0   # guards not checkable yet
+        waiting = self._awaiting_attitude()
         limit = self.config.request_hold if waiting else self.config.request_timeout
         if t - t_req > limit:
             self.pending = None
-            self.last_reason = (f"{trigger} dropped: no attitude within {limit:g} s" if waiting else
-                                f"{trigger} dropped: guards did not hold within {limit} s")
+            self.last_reason = self.dropped = (
+                f"{trigger} dropped: no attitude within {limit:g} s" if waiting else
+                f"{trigger} dropped: guards did not hold within {limit} s")
             return None
         if waiting:
             return None

@@ -59,6 +59,9 @@ class ModeSupervisorNode(Node):
                 self.command_pub.publish(joint_command(self.get_clock().now().to_msg(), transition.target))
         elif what:
             self.get_logger().info(f"{what}: {self.logic.last_reason}")
+        if self.logic.dropped:                 # a held or retried request expired, on any input
+            self.get_logger().warn(f"request {self.logic.dropped}")
+            self.logic.dropped = None
 
     def _on_request(self, m):
         self._after(self.logic.on_request(m.data, self._now()), f"request '{m.data}'")
@@ -81,11 +84,7 @@ class ModeSupervisorNode(Node):
 
     def _on_timer(self):
         now = self._now()
-        waiting = self.logic.pending
-        transition = self.logic.tick(now)
-        self._after(transition, "")
-        if waiting is not None and self.logic.pending is None and transition is None:
-            self.get_logger().warn(f"request {self.logic.last_reason}")   # held or retried, dropped
+        self._after(self.logic.tick(now), "")
         self._publish_mode()
         imu_t = self.logic.tilt_t
         if self.logic.mode in SUPERVISOR_ZERO_EFFORT_MODES and (imu_t is None or now - imu_t > 0.05):
