@@ -12,6 +12,7 @@ import itertools
 from leap_msgs_py import msg as _msg
 from leap_msgs_py.runtime.clock import Clock
 from leap_msgs_py.runtime.context import Context
+from leap_msgs_py.runtime.intra_process import deliveries
 from leap_msgs_py.runtime.node import Timer, TopicTypeError
 
 
@@ -109,7 +110,7 @@ class ComposedExecutor:
         sub = ComposedSubscription(node, t, callback, qos, raw)
         t.subs.append(sub)
         if t.latched is not None and qos.latched:
-            self._queue.append((sub, t.latched.serialize() if raw else t.latched))
+            self._queue.extend(deliveries([sub], t.latched))
         return sub
 
     def create_timer(self, node, period_ns, callback):
@@ -147,13 +148,7 @@ class ComposedExecutor:
     def deliver(self, topic, message, latched):
         if latched:
             topic.latched = message
-        data = None
-        for sub in topic.subs:
-            if sub.raw:
-                data = message.serialize() if data is None else data
-                self._queue.append((sub, data))
-            else:
-                self._queue.append((sub, message))
+        self._queue.extend(deliveries(topic.subs, message))
 
     # --- running ----------------------------------------------------------------------------
     def add_node(self, node_cls, name=None, parameters=None, remaps=None, cli_args=()):

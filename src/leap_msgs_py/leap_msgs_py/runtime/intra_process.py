@@ -3,9 +3,9 @@
 As rclcpp's intra-process communication in a component container: a message published in a
 process goes straight to the subscriptions of that process (the same object, no serialization),
 and over DDS only to other processes (our readers and writers carry Cyclone's IgnoreLocal policy,
-so nothing arrives twice); a raw subscription (``raw=True``) gets the message serialized, once
-per message however many raw subscriptions it has. Outside tools — ``ros2 topic echo``, a bag recorder in another
-process — still see every message on the wire.
+so nothing arrives twice); a raw subscription (``raw=True``) gets the message serialized
+(:func:`deliveries`, also used by the composed executor). Outside tools — ``ros2 topic echo``,
+a bag recorder in another process — still see every message on the wire.
 
 DDS matching rules apply between local endpoints as between remote ones: a reliable subscription
 gets nothing from a best-effort publisher, a transient-local one nothing from a volatile one. A
@@ -21,6 +21,18 @@ import collections
 from leap_msgs_py.qos import DurabilityPolicy, ReliabilityPolicy
 
 MAX_DELIVERIES_PER_DRAIN = 100_000      # a publish loop between two nodes must not hang spin
+
+
+def deliveries(subs, message):
+    """(subscription, payload) for each of ``subs``: the message object, or for a raw
+    subscription its CDR bytes, serialized once however many raw subscriptions there are."""
+    data = None
+    for sub in subs:
+        if sub.raw:
+            data = message.serialize() if data is None else data
+            yield sub, data
+        else:
+            yield sub, message
 
 
 def compatible(pub_qos, sub_qos):
@@ -47,8 +59,7 @@ class LocalBus:
         self._subs[sub.topic_name].append(sub)
         for pub in self._pubs[sub.topic_name]:
             if pub in self._latched and compatible(pub.qos, sub.qos):
-                latched = self._latched[pub]
-                self._pending.append((sub, latched.serialize() if sub.raw else latched))
+                self._pending.extend(deliveries([sub], self._latched[pub]))
 
     def remove(self, endpoint):
         for table in (self._subs, self._pubs):
@@ -69,14 +80,8 @@ class LocalBus:
     def publish(self, pub, message):
         if pub.qos.durability == DurabilityPolicy.TRANSIENT_LOCAL:
             self._latched[pub] = message
-        data = None
-        for sub in self._subs.get(pub.topic_name, ()):
-            if compatible(pub.qos, sub.qos):
-                if sub.raw:        # a raw subscription gets the bytes, serialized once
-                    data = message.serialize() if data is None else data
-                    self._pending.append((sub, data))
-                else:
-                    self._pending.append((sub, message))
+        subs = [s for s in self._subs.get(pub.topic_name, ()) if compatible(pub.qos, s.qos)]
+        self._pending.extend(deliveries(subs, message))
 
     def has_work_for(self, nodes):
         return any(s.node in nodes for s, _ in self._pending)
