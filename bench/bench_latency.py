@@ -102,11 +102,8 @@ from leap_bringup.scenario import load
 def generate_nodes():
     specs = sim_launch.build_specs(load({scenario!r}), composed=False)
     specs = [s for s in specs if s.package not in ("leap_estimation", "leap_control") or s.executable in {minimal!r}]
-    bridge = specs[0].parameters
-    bridge["wait_for_clock_subscribers"] = len(specs) - 1
-    readers = sim_launch.sensor_readers([s for s in specs if s.package != "leap_sim"], False)
-    bridge["wait_for_joint_state_subscribers"] = readers["/joint_states"]
-    bridge["wait_for_imu_subscribers"] = readers["/imu/data_raw"]
+    readers = sim_launch.sensor_readers(specs[1:], False)
+    specs[0].parameters.update(sim_launch.wait_parameters(len(specs) - 1, readers))
     return specs
 """
 

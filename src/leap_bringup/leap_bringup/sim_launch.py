@@ -10,8 +10,8 @@ Without ``--compose`` the nodes run in real time over DDS: by default all in one
 (``--arrangement one``: intra-process delivery between them, every topic on DDS for tools beside
 it), or every node its own process (``processes``), or the estimator, supervisor and controllers
 in one process beside the others (``stack``); see doc/latency.md. The bridge holds time at 0
-until every node listens to /clock and the estimator (and the bag recorder) have matched its
-sensor topics.
+until every node listens to /clock and every launched reader of its sensor topics (and the bag
+recorder) has matched them.
 
 :func:`run_composed` runs a scenario in this process and returns what was published on the
 topics asked for, for closed-loop tests.
@@ -48,11 +48,7 @@ def bridge_spec(scenario, composed, render_dir="", seed=None, n_listeners=0, rea
     if seed is not None:
         params["seed"] = seed
     if not composed:
-        readers = readers or {}
-        params["wait_for_clock_subscribers"] = n_listeners
-        for name, topic in (("joint_state", "/joint_states"), ("imu", "/imu/data_raw"),
-                            ("truth", "/sim/ground_truth")):
-            params[f"wait_for_{name}_subscribers"] = int(readers.get(topic, 0))
+        params.update(wait_parameters(n_listeners, readers or {}))
     return NodeSpec("leap_sim", "sim_bridge", BRIDGE_PLUGIN, parameters=params,
                     params_files=[config_file("robot.yaml"), config_file("sim.yaml")])
 
@@ -88,11 +84,25 @@ def build_specs(scenario, composed, bag=None, render=None, seed=None, out=sys.st
     return specs
 
 
+def wait_parameters(n_listeners, readers):
+    """The bridge's start-up wait (own process): ``n_listeners`` /clock subscribers, then
+    ``readers`` = {topic: count} on /joint_states, /imu/data_raw and /sim/ground_truth."""
+    params = {"wait_for_clock_subscribers": n_listeners}
+    for name, topic in (("joint_state", "/joint_states"), ("imu", "/imu/data_raw"),
+                        ("truth", "/sim/ground_truth")):
+        params[f"wait_for_{name}_subscribers"] = int(readers.get(topic, 0))
+    return params
+
+
+def _readers(executables, specs, recording):
+    """How many of ``executables`` ``specs`` launch, plus the recorder (which reads every topic)."""
+    launched = {spec.executable for spec in specs}
+    return sum(1 for exe in executables if exe in launched) + int(recording)
+
+
 def sensor_readers(stack, recording):
     """{topic: readers} the bridge waits for: the launched nodes of SENSOR_READERS, the recorder."""
-    launched = {spec.executable for spec in stack}
-    counts = {topic: sum(1 for exe in exes if exe in launched) + int(recording)
-              for topic, exes in SENSOR_READERS.items()}
+    counts = {topic: _readers(exes, stack, recording) for topic, exes in SENSOR_READERS.items()}
     counts["/sim/ground_truth"] = int(recording)
     return counts
 
@@ -100,10 +110,9 @@ def sensor_readers(stack, recording):
 def expected_subscribers(scenario, specs, recording):
     """``["kind=count", ...]`` for the runner: the launched consumers of each event's topic, and
     the recorder, so that no event is sent before the node it is for has matched."""
-    launched = {spec.executable for spec in specs}
     counts = []
     for kind in sorted({e.kind for e in scenario.events}):
-        n = sum(1 for exe in CONSUMERS.get(kind, ()) if exe in launched) + int(recording)
+        n = _readers(CONSUMERS.get(kind, ()), specs, recording)
         if n:
             counts.append(f"{kind}={n}")
     return counts
