@@ -27,9 +27,10 @@ Hand-off to the balance controller: at ``righted`` the wheels are running the sa
 (no torque step), the wheel speeds are below ``righted_wheel_speed`` and the leg is held where
 it is, carrying the body; the balance controller holds the leg where it finds it.
 
-Status in the current simulation model: see doc/rolling.md "Self-righting" (composed: every
-seed 0-11 per side rights within 10 s; SimRobot single attempts wide 10/12, narrow 12/12; the
-remaining failures are roll at the catch).
+Status in the current simulation model: see doc/rolling.md "Self-righting" (composed, seeds
+0-11 per side: 22 of 24 right, on the first attempt; SimRobot with retries, 24 seeds per side:
+48 of 48, and 46 of 48 with commands two periods late; the remaining failures are roll at the
+catch, from a spin about the leg).
 """
 import math
 from dataclasses import dataclass
