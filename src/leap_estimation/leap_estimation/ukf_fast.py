@@ -145,7 +145,6 @@ class FastUKF(UnscentedKalmanFilter):
         th = np.sqrt((phi * phi) @ self._ones4)
         np.multiply(phi[:, :3], (np.tan(th) / th)[:, None], out=expq[:, :3])
         step = (expq @ self._right_T) @ self._left_T            # q_ref (x) exp (x) q_next^-1
-        n = len(sig)
         err = (sig.take(_OUTER_I3, axis=1) * step.take(_OUTER_J3, axis=1)) @ _CHART_PRODUCT + step
         np.multiply(err[:, :3], (2.0 / err[:, 3])[:, None], out=sig[:, :3])
         x = self.Wm @ sig
